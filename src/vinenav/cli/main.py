@@ -1,0 +1,64 @@
+"""Entry point of the ``vinenav`` command.
+
+Each sub-command lives in its own module exposing ``register(subparsers)``, which
+adds its parser and sets ``func(args) -> int`` as the default. Exit codes
+(DESIGN.md §7): 0 success, 1 a mission that failed, 2 bad input (one line, no
+traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from vinenav import __version__
+from vinenav.core.errors import VinenavError
+
+#: Sub-command modules, in the order ``vinenav --help`` lists them.
+COMMAND_MODULES: tuple[str, ...] = ()
+
+EXIT_OK = 0
+EXIT_MISSION_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports bad usage on one line with exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, with every registered sub-command."""
+    parser = _Parser(prog="vinenav", description="Vineyard row coverage driven by behavior trees.")
+    parser.add_argument("--version", action="version", version=f"vinenav {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"vinenav.cli.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func = getattr(args, "func", None)
+    if func is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        code: int = func(args)
+    except VinenavError as err:
+        print(f"vinenav: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("vinenav: interrupted", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

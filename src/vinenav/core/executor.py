@@ -1,0 +1,117 @@
+"""A deterministic single-threaded executor: periodic tasks in sim time.
+
+Tasks run at fixed rates (DESIGN.md §1: physics and EKF 50 Hz, LiDAR 10–40 Hz,
+GNSS 5 Hz, controller and NavBT 20 Hz, main BT 10 Hz). Due times are integer
+nanoseconds, so rates never drift against each other. Tasks due at the same
+instant run in ascending ``priority``, then in the order they were added: the
+simulator (priority 0) runs before sensors, sensors before the stack.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from vinenav.core.clock import NS_PER_S, Clock
+from vinenav.core.errors import VinenavError
+
+TaskCallback = Callable[[float], None]
+
+
+class ExecutorError(VinenavError):
+    """A bad task definition (non-positive rate, duplicate name)."""
+
+
+@dataclass(order=True, slots=True)
+class _Entry:
+    due_ns: int
+    priority: int
+    order: int
+    name: str = field(compare=False)
+
+
+@dataclass(slots=True)
+class _Task:
+    name: str
+    period_ns: int
+    callback: TaskCallback
+    priority: int
+    order: int
+    enabled: bool = True
+
+
+class Executor:
+    """Runs periodic callbacks ``callback(now_s)`` against one :class:`Clock`."""
+
+    def __init__(self, clock: Clock) -> None:
+        self.clock = clock
+        self._tasks: dict[str, _Task] = {}
+        self._queue: list[_Entry] = []
+        self._order = 0
+
+    def add_task(
+        self,
+        name: str,
+        rate_hz: float,
+        callback: TaskCallback,
+        *,
+        priority: int = 50,
+        first_at_s: float | None = None,
+    ) -> None:
+        """Run ``callback`` every 1/``rate_hz`` s, first at ``first_at_s`` (default: now)."""
+        if not rate_hz > 0.0:
+            raise ExecutorError(f"task {name!r}: rate must be > 0 Hz, got {rate_hz}")
+        if name in self._tasks:
+            raise ExecutorError(f"task {name!r} already exists")
+        period_ns = round(NS_PER_S / rate_hz)
+        task = _Task(name, period_ns, callback, priority, self._order)
+        self._order += 1
+        self._tasks[name] = task
+        first_ns = self.clock.now_ns if first_at_s is None else round(first_at_s * NS_PER_S)
+        heapq.heappush(self._queue, _Entry(first_ns, priority, task.order, name))
+
+    def remove_task(self, name: str) -> None:
+        """Stop running ``name``."""
+        self._tasks.pop(name, None)
+
+    def has_task(self, name: str) -> bool:
+        """True if a task of that name is scheduled."""
+        return name in self._tasks
+
+    def run_until(self, t_s: float) -> None:
+        """Run every task due up to and including ``t_s``; the clock ends at ``t_s``."""
+        end_ns = round(t_s * NS_PER_S)
+        while self._queue and self._queue[0].due_ns <= end_ns:
+            self._run_next()
+        if end_ns > self.clock.now_ns:
+            self.clock.advance_to(end_ns)
+
+    def run_for(self, duration_s: float) -> None:
+        """Run for ``duration_s`` seconds of sim time."""
+        self.run_until(self.clock.now_s + duration_s)
+
+    def spin_until(
+        self, done: Callable[[], bool], *, timeout_s: float, check_hz: float = 10.0
+    ) -> bool:
+        """Run until ``done()`` is true (checked at ``check_hz``) or ``timeout_s`` elapses.
+
+        Returns whether ``done()`` became true.
+        """
+        deadline_s = self.clock.now_s + timeout_s
+        step_s = 1.0 / check_hz
+        while self.clock.now_s < deadline_s - 1e-12:
+            if done():
+                return True
+            self.run_until(min(self.clock.now_s + step_s, deadline_s))
+        return done()
+
+    def _run_next(self) -> None:
+        entry = heapq.heappop(self._queue)
+        task = self._tasks.get(entry.name)
+        if task is None or task.order != entry.order:
+            return
+        self.clock.advance_to(entry.due_ns)
+        entry.due_ns += task.period_ns
+        heapq.heappush(self._queue, entry)
+        task.callback(self.clock.now_s)

@@ -1,0 +1,114 @@
+"""The TF buffer: a tree of planar frames with lookups between any two (REP 105).
+
+Frames: ``map`` → ``odom`` → ``base_link`` → ``laser``, plus ``local`` (child of
+``map``), the dynamic navigation frame of the position-agnostic algorithm (§3.4.3).
+Each child has one parent; ``set_transform`` replaces the latest value (no
+interpolation: every consumer runs on the same deterministic clock).
+
+``lookup(target, source)`` returns ``T_target_source``: the pose of ``source`` in
+``target``, which maps points from ``source`` into ``target``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from vinenav.core.errors import VinenavError
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, TransformStamped
+
+TfListener = Callable[[TransformStamped, bool], None]
+
+
+class TfError(VinenavError):
+    """A lookup between frames that are not connected, or a frame with two parents."""
+
+
+class TfBuffer:
+    """Latest transforms between named frames."""
+
+    def __init__(self) -> None:
+        self._parent: dict[str, str] = {}
+        self._transform: dict[str, Pose2D] = {}
+        self._stamp_s: dict[str, float] = {}
+        self._static: dict[str, bool] = {}
+        self._listeners: list[TfListener] = []
+
+    def set_transform(
+        self, parent: str, child: str, pose: Pose2D, stamp_s: float, *, static: bool = False
+    ) -> None:
+        """Set ``T_parent_child``; a child cannot change parent."""
+        if parent == child:
+            raise TfError(f"frame {child!r} cannot be its own parent")
+        known = self._parent.get(child)
+        if known is not None and known != parent:
+            raise TfError(f"frame {child!r} already has parent {known!r}, not {parent!r}")
+        if known is None and self._is_ancestor(child, parent):
+            raise TfError(f"making {parent!r} the parent of {child!r} would close a loop")
+        if not pose.is_finite():
+            raise TfError(f"transform {parent!r} -> {child!r} is not finite: {pose}")
+        self._parent[child] = parent
+        self._transform[child] = pose
+        self._stamp_s[child] = stamp_s
+        self._static[child] = static
+        if self._listeners:
+            msg = TransformStamped(Header(stamp_s, parent), child, pose)
+            for listener in self._listeners:
+                listener(msg, static)
+
+    def listen(self, listener: TfListener) -> None:
+        """Call ``listener(transform, is_static)`` on every future ``set_transform``."""
+        self._listeners.append(listener)
+
+    def has_frame(self, frame: str) -> bool:
+        """True if ``frame`` appears in the tree (as parent or child)."""
+        return frame in self._parent or frame in self._parent.values()
+
+    def can_transform(self, target: str, source: str) -> bool:
+        """True if both frames are connected."""
+        try:
+            self.lookup(target, source)
+        except TfError:
+            return False
+        return True
+
+    def stamp_s(self, parent: str, child: str) -> float:
+        """Stamp (s) of the direct transform ``parent`` -> ``child``."""
+        if self._parent.get(child) != parent:
+            raise TfError(f"no direct transform {parent!r} -> {child!r}")
+        return self._stamp_s[child]
+
+    def lookup(self, target: str, source: str) -> Pose2D:
+        """Return ``T_target_source``."""
+        if target == source:
+            return Pose2D()
+        root_from_source = self._chain_to_root(source)
+        root_from_target = self._chain_to_root(target)
+        if root_from_source[0] != root_from_target[0]:
+            raise TfError(f"frames {target!r} and {source!r} are not connected")
+        return root_from_target[1].inverse().compose(root_from_source[1])
+
+    def transforms(self) -> list[TransformStamped]:
+        """Every direct transform currently held."""
+        return [
+            TransformStamped(Header(self._stamp_s[c], p), c, self._transform[c])
+            for c, p in self._parent.items()
+        ]
+
+    def _chain_to_root(self, frame: str) -> tuple[str, Pose2D]:
+        if not self.has_frame(frame):
+            raise TfError(f"unknown frame {frame!r}")
+        pose = Pose2D()
+        current = frame
+        while current in self._parent:
+            pose = self._transform[current].compose(pose)
+            current = self._parent[current]
+        return current, pose
+
+    def _is_ancestor(self, frame: str, of: str) -> bool:
+        current = of
+        while current in self._parent:
+            if current == frame:
+                return True
+            current = self._parent[current]
+        return current == frame

@@ -1,0 +1,1 @@
+"""I/O: validated YAML configuration; recording comes later."""

@@ -56,7 +56,9 @@ def haversine_m(
     *,
     radius_m: float = EARTH_RADIUS_M,
 ) -> float:
-    """Great-circle distance (m), eq. 3.8: d = 2r·arcsin √((1 − cos Δφ + cos φ1 cos φ2 (1 − cos Δλ))/2).
+    """Great-circle distance (m), eq. 3.8.
+
+    d = 2r·arcsin √((1 − cos Δφ + cos φ1 cos φ2 (1 − cos Δλ))/2).
 
     Written with sin² (the haversine) rather than 1 − cos, which is the same quantity
     and keeps millimetre resolution at metre distances in double precision.

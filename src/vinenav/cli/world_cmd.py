@@ -1,0 +1,71 @@
+"""``vinenav world``: show a world, print its GNSS waypoints, check a world file."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import yaml
+
+from vinenav.world import load_world
+from vinenav.world.figure import save_world_figure
+
+
+def register(subparsers: Any) -> None:
+    """Add ``world show | waypoints | check``."""
+    parser = subparsers.add_parser("world", help="vineyard worlds: draw, waypoints, check")
+    sub = parser.add_subparsers(dest="world_command", metavar="ACTION", required=True)
+
+    show = sub.add_parser("show", help="draw a world (top view) to a PNG")
+    show.add_argument("file", nargs="?", default=None, help="world YAML (default: thesis)")
+    show.add_argument("--out", default="world.png", help="PNG to write (default: world.png)")
+    show.set_defaults(func=_show)
+
+    wps = sub.add_parser("waypoints", help="print the GNSS waypoints as YAML (§3.3.3)")
+    wps.add_argument("file", nargs="?", default=None, help="world YAML (default: thesis)")
+    wps.set_defaults(func=_waypoints)
+
+    check = sub.add_parser("check", help="validate a world file")
+    check.add_argument("file", help="world YAML")
+    check.set_defaults(func=_check)
+
+
+def _show(args: argparse.Namespace) -> int:
+    world = load_world(args.file)
+    out = save_world_figure(world, args.out)
+    print(f"wrote {out}")
+    return 0
+
+
+def waypoints_document(file: str | None) -> dict[str, Any]:
+    """The waypoint file the GNSS baseline reads: world, origin, waypoints in mission order."""
+    world = load_world(file)
+    origin = world.origin
+    return {
+        "world": world.name,
+        "origin": {
+            "latitude": origin.latitude_deg,
+            "longitude": origin.longitude_deg,
+            "altitude": origin.altitude_m,
+        },
+        "waypoints": [
+            {
+                "row": w.row,
+                "kind": w.kind,
+                "latitude": round(w.point.latitude_deg, 10),
+                "longitude": round(w.point.longitude_deg, 10),
+            }
+            for w in world.mission_waypoints()
+        ],
+    }
+
+
+def _waypoints(args: argparse.Namespace) -> int:
+    print(yaml.safe_dump(waypoints_document(args.file), sort_keys=False), end="")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    world = load_world(args.file)
+    print(f"{args.file}: ok ({len(world.rows)} rows, {len(world.circles)} circles)")
+    return 0

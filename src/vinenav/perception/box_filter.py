@@ -1,0 +1,100 @@
+"""LaserScanBoxFilter chain: keep a rectangle of the scan around the robot (§3.2.2, Fig. 3.2b).
+
+Semantics of ROS laser_filters' ``LaserScanBoxFilter``: every valid beam
+(range_min ≤ r < range_max) is projected into ``box_frame``; a beam whose point lies
+strictly inside the box (min < p < max on x, y and z) gets range NaN, or, with
+``invert``, a beam whose point lies outside it. Beams that do not project (inf, out of
+range, already NaN) are left as they are. The output is still a scan.
+
+Four boxes chained (front, behind, left, right) remove everything beyond a rectangle::
+
+        y ▲   left box (y > 2.5)
+          │ ┌───────────────┐
+   behind │ │  kept region  │ front
+  (x < −2)│ │   robot → x   │ (x > 6)
+          │ └───────────────┘
+          │   right box (y < −2.5)
+
+The scan plane is z = 0 of ``box_frame`` (a planar robot: base_link and laser share it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import LaserScan
+from vinenav.perception.config import BoxFilterConfig
+from vinenav.perception.errors import BoxFrameError
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+def valid_beams(scan: LaserScan) -> BoolArray:
+    """Beams laser_geometry projects: finite and range_min ≤ r < range_max."""
+    r = scan.ranges
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(r) & (r >= scan.range_min_m) & (r < scan.range_max_m)
+
+
+def beam_points(scan: LaserScan, T_frame_laser: Pose2D) -> FloatArray:
+    """Every beam's end point in the target frame, (n_beams, 2); invalid beams give NaN/inf."""
+    angles = scan.angles_rad()
+    c, s = math.cos(T_frame_laser.yaw_rad), math.sin(T_frame_laser.yaw_rad)
+    r = scan.ranges
+    with np.errstate(invalid="ignore"):
+        lx = r * np.cos(angles)
+        ly = r * np.sin(angles)
+        out = np.empty((len(r), 2))
+        out[:, 0] = T_frame_laser.x_m + c * lx - s * ly
+        out[:, 1] = T_frame_laser.y_m + s * lx + c * ly
+    return out
+
+
+def in_box(points: FloatArray, box: BoxFilterConfig, z_m: float = 0.0) -> BoolArray:
+    """laser_filters ``inBox``: strictly inside on every axis ((N, 2) points at height z_m)."""
+    x, y = points[:, 0], points[:, 1]
+    with np.errstate(invalid="ignore"):
+        inside = (x > box.min_x) & (x < box.max_x) & (y > box.min_y) & (y < box.max_y)
+    if not box.min_z < z_m < box.max_z:
+        inside[:] = False
+    return inside
+
+
+def removal_mask(points: FloatArray, valid: BoolArray, box: BoxFilterConfig) -> BoolArray:
+    """Beams one box sets to NaN: valid and inside (outside with ``invert``)."""
+    inside = in_box(points, box)
+    return valid & (~inside if box.invert else inside)
+
+
+def box_filter_chain(
+    scan: LaserScan, T_box_laser: Pose2D, boxes: Sequence[BoxFilterConfig]
+) -> LaserScan:
+    """Apply the boxes in order (each sees the previous one's output); filtered beams = NaN.
+
+    ``T_box_laser`` is the pose of the laser in the boxes' common ``box_frame``.
+    """
+    frames = {box.box_frame for box in boxes}
+    if len(frames) > 1:
+        raise BoxFrameError(f"boxes of one chain must share a box_frame, got {sorted(frames)}")
+    if not boxes:
+        return scan
+    points = beam_points(scan, T_box_laser)
+    valid = valid_beams(scan)
+    removed = np.zeros(len(scan.ranges), dtype=bool)
+    for box in boxes:  # a handful of boxes, each vectorised over beams
+        removed |= removal_mask(points, valid & ~removed, box)
+    ranges = scan.ranges.copy()
+    ranges[removed] = np.nan
+    return replace(scan, ranges=ranges)
+
+
+def box_filter(scan: LaserScan, T_box_laser: Pose2D, box: BoxFilterConfig) -> LaserScan:
+    """One ``LaserScanBoxFilter``."""
+    return box_filter_chain(scan, T_box_laser, (box,))

@@ -1,0 +1,136 @@
+"""Configuration of the row-line pipeline (§3.2.2) and end-of-row detection (§3.4.4).
+
+Defaults are sized for the thesis world: rows 2.8 m apart, walls at ±1.4 m from the
+row centre, canopy band 0.5 m thick. The four boxes keep a rectangle of
+x ∈ (−2, 6) m, y ∈ (−2.5, 2.5) m around ``base_link``: both walls of the current row,
+even with the robot 1 m off the centre line (far wall inner face at 2.15 m), and
+none of the adjacent rows (inner face at 2.95 m or more).
+"""
+
+from __future__ import annotations
+
+from pydantic import Field, model_validator
+
+from vinenav.io.config import ConfigModel
+
+#: A coordinate (m) far enough to stand for "unbounded" in a box (configs forbid inf).
+FAR_M = 1000.0
+
+
+class BoxFilterConfig(ConfigModel):
+    """One ROS laser_filters ``LaserScanBoxFilter``: points strictly inside are removed."""
+
+    box_frame: str = Field("base_link", description="frame the box is expressed in (§3.2.2)")
+    min_x: float = Field(-FAR_M, description="m, box lower x bound (exclusive)")
+    max_x: float = Field(FAR_M, description="m, box upper x bound (exclusive)")
+    min_y: float = Field(-FAR_M, description="m, box lower y bound (exclusive)")
+    max_y: float = Field(FAR_M, description="m, box upper y bound (exclusive)")
+    min_z: float = Field(-FAR_M, description="m, box lower z bound (exclusive)")
+    max_z: float = Field(FAR_M, description="m, box upper z bound (exclusive)")
+    invert: bool = Field(
+        False, description="true: remove the points outside the box instead (laser_filters)"
+    )
+
+    @model_validator(mode="after")
+    def _check_bounds(self) -> BoxFilterConfig:
+        for axis in ("x", "y", "z"):
+            lo, hi = getattr(self, f"min_{axis}"), getattr(self, f"max_{axis}")
+            if not lo < hi:
+                raise ValueError(f"min_{axis} ({lo}) must be < max_{axis} ({hi})")
+        return self
+
+
+def _default_boxes() -> tuple[BoxFilterConfig, ...]:
+    return (
+        BoxFilterConfig(min_x=6.0),  # in front of the robot
+        BoxFilterConfig(max_x=-2.0),  # behind
+        BoxFilterConfig(min_y=2.5),  # left: the adjacent row
+        BoxFilterConfig(max_y=-2.5),  # right: the adjacent row
+    )
+
+
+class EmConfig(ConfigModel):
+    """Two-component Gaussian-mixture EM (§3.2.2 clustering)."""
+
+    max_iterations: int = Field(100, ge=1, le=10_000, description="EM iterations before giving up")
+    tolerance: float = Field(
+        1e-4, gt=0.0, le=1.0, description="stop when the mean log-likelihood gains less"
+    )
+    reg_covar_m2: float = Field(
+        1e-6, ge=0.0, le=1.0, description="m², added to covariance diagonals (as scikit-learn)"
+    )
+    min_points: int = Field(6, ge=4, le=100_000, description="fewer points: cannot separate")
+    min_component_points: float = Field(
+        3.0, ge=1.0, le=10_000.0, description="a component holding fewer points: cannot separate"
+    )
+    collinear_tolerance_m: float = Field(
+        1e-6, gt=0.0, le=1.0, description="m, minor spread below which all points are collinear"
+    )
+
+
+class RowLinesFilterConfig(ConfigModel):
+    """EMA over a sliding window (eq. 3.1–3.2) with outlier rejection."""
+
+    window_size: int = Field(10, ge=1, le=1000, description="N, samples in the window (eq. 3.1)")
+    decay_lambda: float = Field(
+        0.3, gt=0.0, le=50.0, description="λ, exponential decay constant (eq. 3.1), 1/sample"
+    )
+    gate_slope_rad: float = Field(
+        0.15, gt=0.0, le=1.6, description="rad, reject a line whose heading differs more"
+    )
+    gate_offset_m: float = Field(
+        0.3, gt=0.0, le=10.0, description="m, reject a line whose lateral offset differs more"
+    )
+    min_samples_for_gating: int = Field(
+        3, ge=1, le=1000, description="samples in the window before the gates apply"
+    )
+    max_consecutive_rejections: int = Field(
+        10, ge=1, le=10_000, description="after this many rejections in a row the window restarts"
+    )
+    wall_cloud_points: int = Field(
+        50, ge=2, le=100_000, description="N points per averaged line in the wall cloud (§3.2.2)"
+    )
+
+
+class EndOfRowConfig(ConfigModel):
+    """End-of-row detection (§3.4.4): slope deviation or closeness to the averaged x_max."""
+
+    slope_deviation_rad: float = Field(
+        0.35, gt=0.0, le=1.6, description="rad, new line heading vs the average (§3.4.4)"
+    )
+    deviation_scans: int = Field(
+        3, ge=1, le=1000, description="consecutive deviating scans that declare the end"
+    )
+    missing_line_is_deviation: bool = Field(
+        True, description="a scan without both walls counts as a deviating scan"
+    )
+    x_end_threshold_m: float = Field(
+        0.6, gt=0.0, le=20.0, description="m, robot x within this of the averaged x_max (§3.4.4)"
+    )
+    min_samples: int = Field(
+        5, ge=1, le=1000, description="samples per wall in the window before detection is armed"
+    )
+
+
+class PerceptionConfig(ConfigModel):
+    """The whole row-line pipeline: box filters → projection → EM → fit → EMA → end of row."""
+
+    boxes: tuple[BoxFilterConfig, ...] = Field(
+        default_factory=_default_boxes,
+        description="chain of LaserScanBoxFilter boxes (Fig. 3.2b), all in one frame",
+    )
+    em: EmConfig = Field(default_factory=EmConfig, description="EM clustering")
+    filter: RowLinesFilterConfig = Field(
+        default_factory=RowLinesFilterConfig, description="EMA filter"
+    )
+    end_of_row: EndOfRowConfig = Field(
+        default_factory=EndOfRowConfig, description="end-of-row detection"
+    )
+    warm_start: bool = Field(True, description="start EM from the previous scan's mixture")
+
+    @model_validator(mode="after")
+    def _one_box_frame(self) -> PerceptionConfig:
+        frames = {box.box_frame for box in self.boxes}
+        if len(frames) > 1:
+            raise ValueError(f"all boxes must share one box_frame, got {sorted(frames)}")
+        return self

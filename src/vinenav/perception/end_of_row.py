@@ -1,0 +1,118 @@
+"""End-of-row detection from the row lines (§3.4.4).
+
+Two metrics, either of which ends the row:
+
+1. **Slope deviation** — the slope of a newly detected line deviates from the averaged
+   slope beyond ``slope_deviation_rad`` (compared as headings atan m), a sign that the
+   clustering could not segment the walls, which happens when too few points are left
+   near the end of a row. It must hold for ``deviation_scans`` consecutive scans; with
+   ``missing_line_is_deviation`` a scan that lacks a wall counts as deviating too.
+2. **Distance to x_max** — the robot's x in the navigation frame is within
+   ``x_end_threshold_m`` of the averaged x_max (the far end of the walls). For a row
+   driven toward −x (``direction = −1``, e.g. the baseline in ``map``) x_min is used.
+   The farther-reaching wall counts, so one wall's missing last plants do not end the
+   row early.
+
+Detection is armed once both walls hold ``min_samples`` samples; ``reset`` at each row
+entry forgets the state (the caller also resets the :class:`RowLinesFilter`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+from vinenav.core.messages import RowLine, RowLines
+from vinenav.perception.config import EndOfRowConfig
+from vinenav.perception.errors import PerceptionError
+from vinenav.perception.row_filter import line_heading_rad
+
+
+class EndOfRowCause(Enum):
+    """Which metric of §3.4.4 declared the end of the row."""
+
+    SLOPE_DEVIATION = "slope_deviation"
+    """New lines deviated from the averaged slope for several scans."""
+    NEAR_X_END = "near_x_end"
+    """The robot came within the threshold of the averaged x_max (x_min going −x)."""
+
+
+@dataclass(frozen=True, slots=True)
+class EndOfRowEvent:
+    """The detection: sim time, the robot's x in the navigation frame, the cause."""
+
+    stamp_s: float
+    robot_x_m: float
+    cause: EndOfRowCause
+
+
+def slope_deviates(new: RowLine | None, average: RowLine | None, threshold_rad: float) -> bool:
+    """True when ``new`` and ``average`` differ in heading by more than the threshold."""
+    if new is None or average is None:
+        return False
+    return abs(line_heading_rad(new) - line_heading_rad(average)) > threshold_rad
+
+
+def row_end_x_m(average: RowLines, direction: int) -> float | None:
+    """The averaged far end of the walls along the travel direction (None without lines)."""
+    lines = [ln for ln in (average.left, average.right) if ln is not None]
+    if not lines:
+        return None
+    if direction > 0:
+        return max(ln.x_max_m for ln in lines)
+    return min(ln.x_min_m for ln in lines)
+
+
+class EndOfRowDetector:
+    """Stateful §3.4.4 detector; feed it every scan's raw lines and the current average."""
+
+    def __init__(self, config: EndOfRowConfig | None = None) -> None:
+        self.config = config or EndOfRowConfig()
+        self._direction = 1
+        self._deviating = 0
+        self.event: EndOfRowEvent | None = None
+
+    def reset(self, direction: int = 1) -> None:
+        """Row entry: forget the state; ``direction`` +1 drives toward +x, −1 toward −x."""
+        if direction not in (1, -1):
+            raise PerceptionError(f"direction must be +1 or -1, got {direction}")
+        self._direction = direction
+        self._deviating = 0
+        self.event = None
+
+    @property
+    def detected(self) -> bool:
+        """True once the end of the current row was detected (until ``reset``)."""
+        return self.event is not None
+
+    def update(
+        self,
+        raw: RowLines,
+        average: RowLines,
+        samples: tuple[int, int],
+        robot_x_m: float,
+    ) -> bool:
+        """One scan: ``raw`` lines, the filter's ``average`` and sample counts, robot x (m)."""
+        if self.event is not None:
+            return True
+        cfg = self.config
+        if min(samples) < cfg.min_samples or not average.valid:
+            return False
+        deviating = slope_deviates(
+            raw.left, average.left, cfg.slope_deviation_rad
+        ) or slope_deviates(raw.right, average.right, cfg.slope_deviation_rad)
+        if cfg.missing_line_is_deviation and not raw.valid:
+            deviating = True
+        self._deviating = self._deviating + 1 if deviating else 0
+        stamp = raw.header.stamp_s
+        if self._deviating >= cfg.deviation_scans:
+            self.event = EndOfRowEvent(stamp, robot_x_m, EndOfRowCause.SLOPE_DEVIATION)
+            return True
+        end_x = row_end_x_m(average, self._direction)
+        if end_x is not None and math.isfinite(end_x):
+            remaining = (end_x - robot_x_m) * self._direction
+            if remaining <= cfg.x_end_threshold_m:
+                self.event = EndOfRowEvent(stamp, robot_x_m, EndOfRowCause.NEAR_X_END)
+                return True
+        return False

@@ -1,0 +1,69 @@
+"""Least-squares wall lines and left/right assignment (§3.2.2 Row Lines Approximation).
+
+Each cluster gets y = m·x + q by ordinary least squares in the navigation frame,
+with the x extent [x_min, x_max] of its points (the thesis' line message). A line is
+*left* when it passes on the robot's +y side (REP 103: y is left of forward).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import RowLine
+
+FloatArray = NDArray[np.float64]
+
+#: Below this x spread (m²) the least-squares slope is meaningless.
+_MIN_X_VARIANCE_M2 = 1e-12
+
+
+def fit_line(points: FloatArray) -> RowLine | None:
+    """OLS fit y = m·x + q over (N, 2) points; None with < 2 points or no x spread."""
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+        return None
+    x = pts[:, 0]
+    y = pts[:, 1]
+    mx = float(x.mean())
+    my = float(y.mean())
+    dx = x - mx
+    sxx = float(dx @ dx)
+    if sxx <= _MIN_X_VARIANCE_M2 * len(pts):
+        return None
+    m = float(dx @ (y - my)) / sxx
+    return RowLine(m=m, q_m=my - m * mx, x_min_m=float(x.min()), x_max_m=float(x.max()))
+
+
+def signed_lateral_offset_m(line: RowLine, pose: Pose2D) -> float:
+    """Signed distance from the robot to the line, + when the line is on the robot's left.
+
+    Measured along the line's normal; its sign is the side of the line point abeam the
+    robot (x = robot x) in the robot frame.
+    """
+    dy = line.y_at(pose.x_m) - pose.y_m
+    side = math.cos(pose.yaw_rad) * dy  # cross(heading, (0, dy)): + when the point is left
+    distance = abs(dy) / math.sqrt(1.0 + line.m * line.m)
+    return math.copysign(distance, side) if side != 0.0 else distance
+
+
+def perpendicular_distance_m(line: RowLine, x_m: float, y_m: float) -> float:
+    """Distance (m) from (x_m, y_m) to the infinite line y = m·x + q."""
+    return abs(line.m * x_m - y_m + line.q_m) / math.sqrt(1.0 + line.m * line.m)
+
+
+def assign_sides(lines: list[RowLine], pose: Pose2D) -> tuple[RowLine | None, RowLine | None]:
+    """(left, right) among the lines; with two lines on one side, the nearer one is kept."""
+    left: RowLine | None = None
+    right: RowLine | None = None
+    left_d = right_d = math.inf
+    for line in lines:
+        offset = signed_lateral_offset_m(line, pose)
+        if offset > 0.0 and offset < left_d:
+            left, left_d = line, offset
+        elif offset <= 0.0 and -offset < right_d:
+            right, right_d = line, -offset
+    return left, right

@@ -1,0 +1,171 @@
+"""Exponential moving average of the row lines over a sliding window (§3.2.2, eq. 3.1–3.2).
+
+Each wall (left, right) keeps the last N accepted samples of (m, q, x_min, x_max).
+Eq. 3.1 weighs sample i ∈ {0 … N−1} (oldest first) by w_i = e^(−λ(N−i)); the weights
+are normalised to sum to one and eq. 3.2 gives the average x_avg = Σ x_i w_i. With
+fewer than N samples in the window the same formula runs over the samples present.
+
+Outlier rejection (before a sample enters the window): once a wall holds
+``min_samples_for_gating`` samples, a new line is rejected when its heading differs
+from the average's by more than ``gate_slope_rad`` or when, abeam the robot, it lies
+more than ``gate_offset_m`` from the average line. After ``max_consecutive_rejections``
+rejections in a row the window is deemed stale: it is cleared and the new line starts it.
+
+Distances (eq. 3.3–3.4): d0 is the perpendicular distance from the robot to the
+*left* (+y) line and d1 to the *right* one, so Δy_drift = (d0 − d1)/(d0 + d1) is
+positive — toward +y — when the robot is nearer the right wall, which moves the goal
+back to the row centre. The wall cloud is N equidistant points on each averaged line
+between its x_min and x_max (z = 0), the costmaps' artificial obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, RowLine, RowLines
+from vinenav.perception.config import RowLinesFilterConfig
+from vinenav.perception.errors import RowLinesUnavailableError
+from vinenav.perception.line_fit import perpendicular_distance_m
+
+FloatArray = NDArray[np.float64]
+
+
+def ema_weights(n: int, decay_lambda: float) -> FloatArray:
+    """Normalised eq. 3.1 weights w_i = e^(−λ(n−i)), i = 0 … n−1 (the newest is last)."""
+    i = np.arange(n, dtype=np.float64)
+    w = np.exp(-decay_lambda * (n - i))
+    return np.asarray(w / w.sum())
+
+
+def weighted_average(samples: FloatArray, decay_lambda: float) -> FloatArray:
+    """Eq. 3.2 over the rows of ``samples`` (oldest first), column by column."""
+    return np.asarray(ema_weights(len(samples), decay_lambda) @ samples)
+
+
+def line_heading_rad(line: RowLine) -> float:
+    """Direction of the line, atan(m) ∈ (−π/2, π/2)."""
+    return math.atan(line.m)
+
+
+@dataclass(frozen=True, slots=True)
+class FilterUpdate:
+    """What one :meth:`RowLinesFilter.update` did with each wall's new line."""
+
+    left_accepted: bool
+    right_accepted: bool
+    left_restarted: bool = False
+    right_restarted: bool = False
+
+
+class _Wall:
+    """The window of one wall."""
+
+    def __init__(self, cfg: RowLinesFilterConfig) -> None:
+        self._cfg = cfg
+        self.window: deque[tuple[float, float, float, float]] = deque(maxlen=cfg.window_size)
+        self.rejections = 0
+        self._average: RowLine | None = None
+
+    def average(self) -> RowLine | None:
+        if self._average is None and self.window:
+            m, q, x_min, x_max = weighted_average(np.array(self.window), self._cfg.decay_lambda)
+            self._average = RowLine(float(m), float(q), float(x_min), float(x_max))
+        return self._average
+
+    def is_outlier(self, line: RowLine, pose: Pose2D) -> bool:
+        avg = self.average()
+        if avg is None or len(self.window) < self._cfg.min_samples_for_gating:
+            return False
+        heading_diff = abs(line_heading_rad(line) - line_heading_rad(avg))
+        offset_diff = abs(line.y_at(pose.x_m) - avg.y_at(pose.x_m)) / math.sqrt(1.0 + avg.m**2)
+        return heading_diff > self._cfg.gate_slope_rad or offset_diff > self._cfg.gate_offset_m
+
+    def offer(self, line: RowLine | None, pose: Pose2D) -> tuple[bool, bool]:
+        """(accepted, restarted)."""
+        if line is None:
+            return False, False
+        restarted = False
+        if self.is_outlier(line, pose):
+            self.rejections += 1
+            if self.rejections < self._cfg.max_consecutive_rejections:
+                return False, False
+            self.window.clear()
+            restarted = True
+        self.rejections = 0
+        self.window.append((line.m, line.q_m, line.x_min_m, line.x_max_m))
+        self._average = None
+        return True, restarted
+
+    def clear(self) -> None:
+        self.window.clear()
+        self.rejections = 0
+        self._average = None
+
+
+class RowLinesFilter:
+    """EMA (eq. 3.1–3.2) of the left and right row lines, with outlier rejection."""
+
+    def __init__(self, config: RowLinesFilterConfig | None = None) -> None:
+        self.config = config or RowLinesFilterConfig()
+        self._left = _Wall(self.config)
+        self._right = _Wall(self.config)
+        self._header = Header(0.0, "")
+
+    def update(self, lines: RowLines, robot_pose: Pose2D) -> FilterUpdate:
+        """Offer one scan's lines (navigation frame) taken with the robot at ``robot_pose``."""
+        left_ok, left_restart = self._left.offer(lines.left, robot_pose)
+        right_ok, right_restart = self._right.offer(lines.right, robot_pose)
+        if left_ok or right_ok:
+            self._header = lines.header
+        return FilterUpdate(left_ok, right_ok, left_restart, right_restart)
+
+    def reset(self) -> None:
+        """Forget every sample (row entry, new navigation frame)."""
+        self._left.clear()
+        self._right.clear()
+
+    @property
+    def samples(self) -> tuple[int, int]:
+        """Samples in the (left, right) windows."""
+        return len(self._left.window), len(self._right.window)
+
+    @property
+    def ready(self) -> bool:
+        """True when both walls have an average."""
+        return bool(self._left.window) and bool(self._right.window)
+
+    def average(self) -> RowLines:
+        """The averaged lines (a side is None until its first sample), stamped as the last."""
+        return RowLines(self._header, self._left.average(), self._right.average())
+
+    def distances(self, pose_in_nav: Pose2D) -> tuple[float, float]:
+        """(d0, d1): perpendicular distances (m) from the robot to the left and right lines."""
+        left, right = self._left.average(), self._right.average()
+        if left is None or right is None:
+            raise RowLinesUnavailableError(
+                f"row lines not available yet (left={left is not None}, right={right is not None})"
+            )
+        return (
+            perpendicular_distance_m(left, pose_in_nav.x_m, pose_in_nav.y_m),
+            perpendicular_distance_m(right, pose_in_nav.x_m, pose_in_nav.y_m),
+        )
+
+    def wall_cloud(self, n_points: int | None = None) -> FloatArray:
+        """(k·n, 3) points: n equidistant points along each available averaged line (§3.2.2)."""
+        n = self.config.wall_cloud_points if n_points is None else n_points
+        lines = [ln for ln in (self._left.average(), self._right.average()) if ln is not None]
+        if n <= 0 or not lines:
+            return np.zeros((0, 3))
+        t = np.linspace(0.0, 1.0, n)
+        out = np.zeros((n * len(lines), 3))
+        for k, ln in enumerate(lines):  # at most two lines, vectorised along each
+            x = ln.x_min_m + t * (ln.x_max_m - ln.x_min_m)
+            out[k * n : (k + 1) * n, 0] = x
+            out[k * n : (k + 1) * n, 1] = ln.m * x + ln.q_m
+        return out

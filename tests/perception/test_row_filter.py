@@ -1,0 +1,109 @@
+"""EMA with sliding window (eq. 3.1–3.2), outlier gate, d0/d1 (eq. 3.4), wall cloud."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, RowLine, RowLines
+from vinenav.perception import (
+    RowLinesFilter,
+    RowLinesFilterConfig,
+    RowLinesUnavailableError,
+    ema_weights,
+)
+
+
+def _lines(
+    q_left: float = 1.4, q_right: float = -1.4, m: float = 0.0, x_max: float = 6.0
+) -> RowLines:
+    return RowLines(
+        Header(0.0, "local"),
+        RowLine(m, q_left, -2.0, x_max),
+        RowLine(m, q_right, -2.0, x_max),
+    )
+
+
+def test_weights_follow_eq_3_1_and_sum_to_one() -> None:
+    lam, n = 0.5, 4
+    w = ema_weights(n, lam)
+    raw = np.array([math.exp(-lam * (n - i)) for i in range(n)])
+    np.testing.assert_allclose(w, raw / raw.sum())
+    assert w.sum() == pytest.approx(1.0)
+    assert np.all(np.diff(w) > 0), "newest sample weighs most"
+
+
+def test_average_is_eq_3_2_over_the_sliding_window() -> None:
+    cfg = RowLinesFilterConfig(window_size=3, decay_lambda=1.0, gate_offset_m=10.0)
+    flt = RowLinesFilter(cfg)
+    qs = [1.0, 1.2, 1.4, 1.6]
+    for q in qs:
+        flt.update(_lines(q_left=q), Pose2D())
+    w = ema_weights(3, 1.0)
+    avg = flt.average().left
+    assert avg is not None
+    assert avg.q_m == pytest.approx(float(w @ np.array(qs[-3:])))  # the oldest one left
+    assert flt.samples == (3, 3)
+
+
+def test_outlier_is_rejected_then_window_restarts_after_persistent_change() -> None:
+    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
+    flt = RowLinesFilter(cfg)
+    for _ in range(5):
+        assert flt.update(_lines(), Pose2D()).left_accepted
+    jump = flt.update(_lines(q_left=2.5), Pose2D())  # 1.1 m off: rejected
+    assert not jump.left_accepted
+    assert jump.right_accepted
+    tilt = flt.update(_lines(m=0.5), Pose2D())  # 27° off: both rejected
+    assert not tilt.left_accepted
+    assert not tilt.right_accepted
+    left = flt.average().left
+    assert left is not None
+    assert left.q_m == pytest.approx(1.4)
+    assert not flt.update(_lines(q_left=2.5), Pose2D()).left_accepted  # 3rd in a row
+    restart = flt.update(_lines(q_left=2.5), Pose2D())  # 4th rejection in a row: restart
+    assert restart.left_accepted
+    assert restart.left_restarted
+    left = flt.average().left
+    assert left is not None
+    assert left.q_m == pytest.approx(2.5)
+    assert flt.samples[0] == 1
+
+
+@pytest.mark.parametrize(
+    ("y_robot", "d0", "d1"), [(0.0, 1.4, 1.4), (1.0, 0.4, 2.4), (-0.5, 1.9, 0.9)]
+)
+def test_distances_and_drift_sign(y_robot: float, d0: float, d1: float) -> None:
+    flt = RowLinesFilter()
+    flt.update(_lines(), Pose2D())
+    got0, got1 = flt.distances(Pose2D(2.0, y_robot, 0.0))
+    assert (got0, got1) == pytest.approx((d0, d1))
+    drift = (got0 - got1) / (got0 + got1)  # eq. 3.4
+    assert drift * (0.0 - y_robot) >= 0.0, "Δy moves the goal toward the centre"
+
+
+def test_distances_before_lines_raise() -> None:
+    flt = RowLinesFilter()
+    flt.update(RowLines(Header(0.0, "map"), RowLine(0.0, 1.4, 0.0, 1.0), None), Pose2D())
+    assert not flt.ready
+    with pytest.raises(RowLinesUnavailableError):
+        flt.distances(Pose2D())
+
+
+def test_wall_cloud_is_equidistant_on_each_line() -> None:
+    flt = RowLinesFilter()
+    flt.update(_lines(m=0.1), Pose2D())
+    cloud = flt.wall_cloud(11)
+    assert cloud.shape == (22, 3)
+    left = cloud[:11]
+    steps = np.linalg.norm(np.diff(left[:, :2], axis=0), axis=1)
+    np.testing.assert_allclose(steps, steps[0])
+    assert left[0, 0] == pytest.approx(-2.0)
+    assert left[-1, 0] == pytest.approx(6.0)
+    np.testing.assert_allclose(left[:, 1], 0.1 * left[:, 0] + 1.4)
+    np.testing.assert_allclose(cloud[:, 2], 0.0)
+    flt.reset()
+    assert flt.wall_cloud(11).shape == (0, 3)

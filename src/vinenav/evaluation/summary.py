@@ -1,0 +1,212 @@
+"""Campaign summary: the §4.4 numbers per world × algorithm × scenario, from the runs.
+
+:func:`summarize` reduces the ``metrics.json`` of every run (issue 6 schema, and
+the failed rows a campaign writes for runs that raised) to ``summary.json``:
+
+- ``success_rate_pct`` (§4.3.5): successful runs / all runs × 100;
+- ``mission_time_s`` and ``path_length_m`` (§4.3.2): over the *successful* runs, as
+  the thesis reports them ("completed, on average, in …"): n, mean, sample std
+  (ddof = 1), 95 % confidence interval of the mean with Student's t
+  (mean ± t₀.₉₇₅,ₙ₋₁ · std / √n), min, max;
+- ``center_deviation_m`` (§4.3.1): statistics over runs of each run's mean and max
+  deviation, overall and per row (``per_row``: row, mean-of-means, max-of-max);
+- ``endrow`` (§4.3.3, eq. 4.1–4.2): accuracy and precision over runs, and the
+  detection counts summed over runs;
+- ``row_lines`` (§4.3.4, eq. 4.3–4.4): m and q accuracy (%) and precision over
+  runs, overall and per row and wall.
+
+Statistics of fewer than two values have no std and no interval (null). Values a
+run does not have (a run that raised has no deviation) are left out, so each
+statistic says its own ``n``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats as scipy_stats
+
+from vinenav.core.errors import VinenavError
+
+SUMMARY_SCHEMA = 1
+METRICS_FILE = "metrics.json"
+
+
+class SummaryError(VinenavError):
+    """A campaign directory without runs, or a metrics file that cannot be read."""
+
+
+@dataclass(frozen=True, slots=True)
+class RunEntry:
+    """One run's metrics and where they were read from."""
+
+    run_dir: Path
+    metrics: Mapping[str, Any]
+
+    @property
+    def key(self) -> tuple[str, str, str]:
+        """(world, algorithm, scenario)."""
+        m = self.metrics
+        return (str(m.get("world", "?")), str(m.get("algorithm", "?")), str(m.get("scenario", "?")))
+
+
+def describe(values: Iterable[float | None]) -> dict[str, Any]:
+    """n, mean, sample std, 95 % t-interval of the mean, min, max of the non-null values."""
+    arr = np.asarray([float(v) for v in values if v is not None], dtype=np.float64)
+    arr = arr[np.isfinite(arr)]
+    n = len(arr)
+    out: dict[str, Any] = {
+        "n": n,
+        "mean": None,
+        "std": None,
+        "ci95_low": None,
+        "ci95_high": None,
+        "min": None,
+        "max": None,
+    }
+    if n == 0:
+        return out
+    mean = float(np.mean(arr))
+    out.update(mean=mean, min=float(np.min(arr)), max=float(np.max(arr)))
+    if n >= 2:
+        std = float(np.std(arr, ddof=1))
+        half = float(scipy_stats.t.ppf(0.975, n - 1)) * std / math.sqrt(n)
+        out.update(std=std, ci95_low=mean - half, ci95_high=mean + half)
+    return out
+
+
+def _get(m: Mapping[str, Any], *path: str) -> Any:
+    cur: Any = m
+    for key in path:
+        if not isinstance(cur, Mapping):
+            return None
+        cur = cur.get(key)
+    return cur
+
+
+def _per_row_deviation(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    rows: dict[int, tuple[list[float | None], list[float | None]]] = {}
+    for m in runs:
+        for entry in _get(m, "center_deviation_m", "per_row") or []:
+            means, maxes = rows.setdefault(int(entry["row"]), ([], []))
+            means.append(entry.get("mean"))
+            maxes.append(entry.get("max"))
+    return [
+        {"row": row, "mean": describe(means), "max": describe(maxes)}
+        for row, (means, maxes) in sorted(rows.items())
+    ]
+
+
+def _per_row_lines(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    cells: dict[tuple[int, str], dict[str, list[float | None]]] = {}
+    for m in runs:
+        for entry in _get(m, "row_lines", "per_row") or []:
+            cell = cells.setdefault((int(entry["row"]), str(entry["wall"])), {})
+            for param in ("m", "q"):
+                for stat in ("accuracy_pct", "precision"):
+                    cell.setdefault(f"{param}.{stat}", []).append(_get(entry, param, stat))
+    out = []
+    for (row, wall), cell in sorted(cells.items()):
+        out.append(
+            {
+                "row": row,
+                "wall": wall,
+                "m": {
+                    "accuracy_pct": describe(cell["m.accuracy_pct"]),
+                    "precision": describe(cell["m.precision"]),
+                },
+                "q": {
+                    "accuracy_pct": describe(cell["q.accuracy_pct"]),
+                    "precision": describe(cell["q.precision"]),
+                },
+            }
+        )
+    return out
+
+
+def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The summary of the runs of one world × algorithm × scenario (module docstring)."""
+    ok = [m for m in runs if m.get("success") is True]
+    failed = [
+        {
+            "seed": m.get("seed"),
+            "failure_reason": m.get("failure_reason"),
+            "error": m.get("error"),
+        }
+        for m in runs
+        if m.get("success") is not True
+    ]
+    n = len(runs)
+    return {
+        "runs": n,
+        "successes": len(ok),
+        "success_rate_pct": 100.0 * len(ok) / n if n else None,
+        "failed_runs": sorted(failed, key=lambda f: (f["seed"] is None, f["seed"] or 0)),
+        "mission_time_s": describe(m.get("mission_time_s") for m in ok),
+        "path_length_m": describe(m.get("path_length_m") for m in ok),
+        "collisions": int(sum(int(m.get("collisions") or 0) for m in runs)),
+        "center_deviation_m": {
+            "mean": describe(_get(m, "center_deviation_m", "mean") for m in runs),
+            "max": describe(_get(m, "center_deviation_m", "max") for m in runs),
+            "per_row": _per_row_deviation(runs),
+        },
+        "endrow": {
+            "accuracy_pct": describe(_get(m, "endrow", "accuracy_pct") for m in runs),
+            "precision_pct": describe(_get(m, "endrow", "precision_pct") for m in runs),
+            "true_positives": int(sum(_get(m, "endrow", "true_positives") or 0 for m in runs)),
+            "false_positives": int(sum(_get(m, "endrow", "false_positives") or 0 for m in runs)),
+            "missed": int(sum(_get(m, "endrow", "missed") or 0 for m in runs)),
+            "distance_error_m": describe(
+                _get(m, "endrow", "distance_error_m", "mean") for m in runs
+            ),
+        },
+        "row_lines": {
+            param: {
+                "accuracy_pct": describe(_get(m, "row_lines", param, "accuracy_pct") for m in runs),
+                "precision": describe(_get(m, "row_lines", param, "precision") for m in runs),
+            }
+            for param in ("m", "q")
+        }
+        | {"per_row": _per_row_lines(runs)},
+        "wall_time_s": describe(m.get("wall_time_s") for m in runs),
+    }
+
+
+def summarize(entries: Sequence[RunEntry]) -> dict[str, Any]:
+    """``summary.json``: one group per world × algorithm × scenario, sorted."""
+    groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
+    for e in entries:
+        groups.setdefault(e.key, []).append(e.metrics)
+    return {
+        "schema": SUMMARY_SCHEMA,
+        "runs": len(entries),
+        "groups": [
+            {"world": w, "algorithm": a, "scenario": s, **summarize_group(runs)}
+            for (w, a, s), runs in sorted(groups.items())
+        ],
+    }
+
+
+def load_runs(campaign_dir: Path | str) -> list[RunEntry]:
+    """Every complete run under ``campaign_dir`` (a ``metrics.json`` at any depth)."""
+    root = Path(campaign_dir)
+    if not root.is_dir():
+        raise SummaryError(f"{root} is not a directory")
+    entries = []
+    for path in sorted(root.rglob(METRICS_FILE)):
+        try:
+            metrics = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as err:
+            raise SummaryError(f"cannot read {path}: {err}") from err
+        if not isinstance(metrics, dict):
+            raise SummaryError(f"{path} does not hold a JSON object")
+        entries.append(RunEntry(path.parent, metrics))
+    if not entries:
+        raise SummaryError(f"no {METRICS_FILE} under {root}: no finished runs")
+    return entries

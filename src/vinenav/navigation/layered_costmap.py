@@ -1,0 +1,184 @@
+"""A costmap with its layers: obstacles (scan), artificial walls (cloud), inflation.
+
+The stateful wrapper of nav2_costmap_2d's ``LayeredCostmap`` around the pure
+functions of :mod:`~vinenav.navigation.layers` and
+:mod:`~vinenav.navigation.inflation`. The local costmap is a rolling window that
+follows the robot and is re-inflated whole at each update (120 × 120 cells by
+default); the global costmap is fixed and re-inflates only the band around the
+cells whose lethal state changed since the last update.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import LaserScan
+from vinenav.navigation.config import CostmapConfig
+from vinenav.navigation.costmap import Costmap2D, footprint_outline, inscribed_radius_m
+from vinenav.navigation.inflation import inflate, inflate_region
+from vinenav.navigation.layers import (
+    bbox_of_cells,
+    points_to_cells,
+    scan_clear_cells,
+    scan_endpoints,
+    shift_grid,
+)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+class LayeredCostmap:
+    """One costmap (local or global) and the state of its layers."""
+
+    def __init__(self, config: CostmapConfig) -> None:
+        self.config = config
+        self.costmap = Costmap2D.empty(
+            config.global_frame,
+            config.origin_x_m,
+            config.origin_y_m,
+            config.width_m,
+            config.height_m,
+            config.resolution_m,
+        )
+        shape = self.costmap.costs.shape
+        self._obstacles = np.zeros(shape, dtype=bool)
+        self._cloud = np.zeros(shape, dtype=bool)
+        self._cloud_xy: FloatArray = np.zeros((0, 2))
+        self._cloud_cells: IntArray = np.zeros(0, dtype=np.intp)
+        self._dirty: list[IntArray] = []
+        self.inscribed_radius_m = inscribed_radius_m(config.footprint)
+        self.outline_m = footprint_outline(config.footprint, config.resolution_m)
+
+    @property
+    def frame(self) -> str:
+        """Frame of the grid."""
+        return self.config.global_frame
+
+    @property
+    def lethal(self) -> NDArray[np.bool_]:
+        """Cells marked by any obstacle source."""
+        return self._obstacles | self._cloud
+
+    def update_origin(self, x_m: float, y_m: float) -> None:
+        """Rolling window: centre the grid on (x, y), keeping the marks that stay inside."""
+        cm = self.costmap
+        res = cm.resolution_m
+        new_ox = x_m - cm.size_x * res / 2.0
+        new_oy = y_m - cm.size_y * res / 2.0
+        dx = round((new_ox - cm.origin_x_m) / res)
+        dy = round((new_oy - cm.origin_y_m) / res)
+        if dx == 0 and dy == 0:
+            return
+        cm.origin_x_m += dx * res
+        cm.origin_y_m += dy * res
+        self._obstacles = shift_grid(self._obstacles, dx, dy)
+
+    def update_scan(self, scan: LaserScan, T_frame_laser: Pose2D) -> None:
+        """Clear free space along the beams, then mark the returns (ObstacleLayer)."""
+        layer = self.config.obstacle_layer
+        if not layer.enabled:
+            return
+        cm = self.costmap
+        shape = cm.costs.shape
+        grid_origin = (cm.origin_x_m, cm.origin_y_m)
+        dirs, clear_len, hits_xy, _ = scan_endpoints(scan, T_frame_laser, layer)
+        flat = self._obstacles.reshape(-1)
+        if layer.clearing:
+            cleared = scan_clear_cells(
+                np.array([T_frame_laser.x_m, T_frame_laser.y_m]),
+                dirs,
+                clear_len,
+                start_m=layer.raytrace_min_range_m,
+                max_range_m=layer.raytrace_max_range_m,
+                angle_increment_rad=scan.angle_increment_rad,
+                grid_origin_xy=grid_origin,
+                resolution_m=cm.resolution_m,
+                shape=shape,
+            )
+            cleared = cleared[flat[cleared]]
+            flat[cleared] = False
+            self._dirty.append(cleared)
+        if layer.marking:
+            marked = points_to_cells(hits_xy, grid_origin, cm.resolution_m, shape)
+            self._dirty.append(marked[~flat[marked]])
+            flat[marked] = True
+
+    def update_cloud(self, points_xy: FloatArray) -> None:
+        """Replace the artificial wall points (frame of the grid) with a new cloud."""
+        if not self.config.point_cloud_layer.enabled:
+            return
+        self._cloud_xy = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+        if not self.config.rolling_window:
+            self._rasterise_cloud()
+
+    def update_costs(self) -> None:
+        """Recompute the master costs from the layers (InflationLayer last)."""
+        cm = self.costmap
+        infl = self.config.inflation_layer
+        if self.config.rolling_window:
+            self._rasterise_cloud()
+            self._dirty.clear()
+            lethal = self.lethal
+            if infl.enabled:
+                cm.costs = inflate(
+                    lethal,
+                    resolution_m=cm.resolution_m,
+                    inscribed_radius_m=self.inscribed_radius_m,
+                    inflation_radius_m=infl.inflation_radius_m,
+                    cost_scaling_factor=infl.cost_scaling_factor,
+                )
+            else:
+                cm.costs = np.where(lethal, np.uint8(254), np.uint8(0)).astype(np.uint8)
+            return
+        if not self._dirty:
+            return
+        bbox = bbox_of_cells(np.concatenate(self._dirty), cm.size_x)
+        self._dirty.clear()
+        if bbox is None:
+            return
+        lethal = self.lethal
+        if infl.enabled:
+            inflate_region(
+                lethal,
+                cm.costs,
+                bbox,
+                resolution_m=cm.resolution_m,
+                inscribed_radius_m=self.inscribed_radius_m,
+                inflation_radius_m=infl.inflation_radius_m,
+                cost_scaling_factor=infl.cost_scaling_factor,
+            )
+        else:
+            iy0, iy1, ix0, ix1 = bbox
+            cm.costs[iy0:iy1, ix0:ix1] = np.where(lethal[iy0:iy1, ix0:ix1], 254, 0)
+
+    def clear_entirely(self) -> None:
+        """Nav2 ``clear_entirely_*_costmap``: forget every mark of every layer."""
+        self._obstacles[:] = False
+        self._cloud[:] = False
+        self._cloud_xy = np.zeros((0, 2))
+        self._cloud_cells = np.zeros(0, dtype=np.intp)
+        self._dirty.clear()
+        self.costmap.costs[:] = 0
+
+    def _rasterise_cloud(self) -> None:
+        cm = self.costmap
+        cells = np.unique(
+            points_to_cells(
+                self._cloud_xy, (cm.origin_x_m, cm.origin_y_m), cm.resolution_m, cm.costs.shape
+            )
+        )
+        flat = self._cloud.reshape(-1)
+        if self.config.rolling_window:
+            flat[:] = False
+            flat[cells] = True
+            self._cloud_cells = cells
+            return
+        removed = np.setdiff1d(self._cloud_cells, cells, assume_unique=True)
+        added = np.setdiff1d(cells, self._cloud_cells, assume_unique=True)
+        flat[removed] = False
+        flat[added] = True
+        self._cloud_cells = cells
+        self._dirty.append(np.concatenate([removed, added]))

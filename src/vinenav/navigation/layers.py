@@ -1,0 +1,107 @@
+"""Obstacle sources of a costmap: the LiDAR scan and the artificial wall cloud.
+
+:func:`scan_clear_cells` and :func:`points_to_cells` are the vectorised core of
+Nav2's ObstacleLayer: clearing ray-traces free space from the sensor to every
+return (here sampled at the grid resolution along each ray, with beams thinned
+to about one per cell at the ray-trace range), marking sets the cells of the
+returns lethal. Clearing runs before marking, as in Nav2, so one scan never
+erases its own returns.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import LaserScan
+from vinenav.navigation.config import ObstacleLayerConfig
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+def scan_endpoints(
+    scan: LaserScan, T_frame_laser: Pose2D, config: ObstacleLayerConfig
+) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Unit directions, clearing lengths and hit points of a scan in the costmap frame.
+
+    Returns ``(dirs (N, 2), clear_len_m (N,), hits_xy (M, 2), beam_hit (N,))``: a
+    beam without return (inf) clears up to the ray-trace range when
+    ``inf_is_valid``; NaN (filtered) beams neither clear nor mark.
+    """
+    r = np.asarray(scan.ranges, dtype=np.float64)
+    ang = scan.angles_rad() + T_frame_laser.yaw_rad
+    dirs = np.column_stack([np.cos(ang), np.sin(ang)])
+    finite = np.isfinite(r) & (r >= scan.range_min_m)
+    inf_beam = np.isposinf(r) | (np.isfinite(r) & (r > scan.range_max_m))
+    clear_len = np.where(finite, np.minimum(r, config.raytrace_max_range_m), 0.0)
+    if config.inf_is_valid:
+        clear_len = np.where(inf_beam, config.raytrace_max_range_m, clear_len)
+    hit = finite & (r <= scan.range_max_m)
+    hit &= (r >= config.obstacle_min_range_m) & (r <= config.obstacle_max_range_m)
+    origin = np.array([T_frame_laser.x_m, T_frame_laser.y_m])
+    hits_xy = origin + dirs[hit] * r[hit, None]
+    return dirs, clear_len, hits_xy, hit
+
+
+def scan_clear_cells(
+    origin_xy: FloatArray,
+    dirs: FloatArray,
+    clear_len_m: FloatArray,
+    *,
+    start_m: float,
+    max_range_m: float,
+    angle_increment_rad: float,
+    grid_origin_xy: tuple[float, float],
+    resolution_m: float,
+    shape: tuple[int, int],
+) -> IntArray:
+    """Flat indices of the cells crossed by the clearing rays (duplicates allowed)."""
+    step = max(1, math.floor(resolution_m / max(max_range_m * abs(angle_increment_rad), 1e-9)))
+    keep = slice(None, None, step)
+    d, length = dirs[keep], clear_len_m[keep]
+    n_samples = max(1, math.ceil(max_range_m / resolution_m))
+    t = start_m + resolution_m * np.arange(n_samples, dtype=np.float64)
+    valid = t[None, :] < length[:, None]
+    x = origin_xy[0] + d[:, 0:1] * t[None, :]
+    y = origin_xy[1] + d[:, 1:2] * t[None, :]
+    return points_to_cells(
+        np.column_stack([x[valid], y[valid]]), grid_origin_xy, resolution_m, shape
+    )
+
+
+def points_to_cells(
+    xy_m: FloatArray,
+    grid_origin_xy: tuple[float, float],
+    resolution_m: float,
+    shape: tuple[int, int],
+) -> IntArray:
+    """Flat indices ``iy·nx + ix`` of the cells holding (N, 2) points inside the grid."""
+    ny, nx = shape
+    ix = np.floor((xy_m[:, 0] - grid_origin_xy[0]) / resolution_m).astype(np.intp)
+    iy = np.floor((xy_m[:, 1] - grid_origin_xy[1]) / resolution_m).astype(np.intp)
+    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+    return iy[inside] * nx + ix[inside]
+
+
+def bbox_of_cells(flat: IntArray, nx: int) -> tuple[int, int, int, int] | None:
+    """Half-open bounding box ``(iy0, iy1, ix0, ix1)`` of flat cell indices, or None."""
+    if len(flat) == 0:
+        return None
+    iy, ix = np.divmod(flat, nx)
+    return int(iy.min()), int(iy.max()) + 1, int(ix.min()), int(ix.max()) + 1
+
+
+def shift_grid(grid: NDArray[np.bool_], dx_cells: int, dy_cells: int) -> NDArray[np.bool_]:
+    """The grid seen from an origin moved by (dx, dy) cells; uncovered cells are False."""
+    ny, nx = grid.shape
+    out = np.zeros_like(grid)
+    if abs(dx_cells) >= nx or abs(dy_cells) >= ny:
+        return out
+    sy0, sy1 = max(0, dy_cells), min(ny, ny + dy_cells)
+    sx0, sx1 = max(0, dx_cells), min(nx, nx + dx_cells)
+    out[sy0 - dy_cells : sy1 - dy_cells, sx0 - dx_cells : sx1 - dx_cells] = grid[sy0:sy1, sx0:sx1]
+    return out

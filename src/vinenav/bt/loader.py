@@ -1,0 +1,279 @@
+"""Load BT.CPP v4 XML into a tree of :class:`~vinenav.bt.node.BtNode` (DESIGN.md §6).
+
+Supported: ``<root BTCPP_format="4" main_tree_to_execute="...">``, several
+``<BehaviorTree ID>``, ``<SubTree ID=... port="{key}" _autoremap="true"/>``,
+explicit ``<Action ID="..."/>`` style tags, ``{key}`` references, literal port
+values converted by the port type, defaults; ``<TreeNodesModel>`` is ignored.
+
+Everything is validated before the first tick; each problem is a
+:class:`~vinenav.bt.errors.TreeError` with file, line and node path: malformed XML,
+unknown node ID, missing required input port, attribute that is not a port, value
+that does not convert, wrong child count, unknown SubTree ID, SubTree recursion.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vinenav.bt.blackboard import Blackboard
+from vinenav.bt.convert import Converter, parse_bool
+from vinenav.bt.errors import PortError, TreeError
+from vinenav.bt.node import BtNode
+from vinenav.bt.ports import blackboard_key
+from vinenav.bt.registry import NodeRegistry
+from vinenav.bt.subtree import SubTree
+from vinenav.bt.tree import BtTree
+from vinenav.bt.xmldoc import XmlElement, parse_xml
+
+_EXPLICIT_TAGS = frozenset({"Action", "Condition", "Control", "Decorator"})
+_SUBTREE_RESERVED = frozenset({"ID", "name", "_autoremap"})
+
+
+def read_source(source: str | Path) -> tuple[str, str]:
+    """``(xml_text, file_label)`` for a path, a path string, or an XML string."""
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return source, "<string>"
+    path = Path(source)
+    try:
+        return path.read_text(encoding="utf-8"), str(path)
+    except (OSError, UnicodeDecodeError) as err:
+        raise TreeError(
+            f"cannot read tree file: {err.__class__.__name__}: {err}", file=str(path)
+        ) from err
+
+
+@dataclass(frozen=True, slots=True)
+class TreeDocument:
+    """A parsed XML document: its ``<BehaviorTree>`` elements and the main tree ID."""
+
+    file: str
+    trees: dict[str, XmlElement]
+    main_tree: str
+
+
+def parse_document(text: str, file: str, *, main_tree: str | None = None) -> TreeDocument:
+    """Parse the document structure (root, trees, main tree) without building nodes."""
+    root = parse_xml(text, file)
+    if root.tag != "root":
+        raise TreeError(
+            f"the document element must be <root>, got <{root.tag}>", file=file, line=root.line
+        )
+    fmt = root.attrs.get("BTCPP_format")
+    if fmt is not None and fmt.strip() != "4":
+        raise TreeError(
+            f"BTCPP_format={fmt!r} is not supported (only 4)", file=file, line=root.line
+        )
+    trees: dict[str, XmlElement] = {}
+    for element in root.children:
+        if element.tag == "TreeNodesModel":
+            continue
+        if element.tag != "BehaviorTree":
+            raise TreeError(
+                f"unexpected <{element.tag}> in <root> "
+                "(expected <BehaviorTree> or <TreeNodesModel>)",
+                file=file,
+                line=element.line,
+            )
+        tree_id = element.attrs.get("ID", "").strip()
+        if not tree_id:
+            raise TreeError("<BehaviorTree> without ID", file=file, line=element.line)
+        if tree_id in trees:
+            raise TreeError(
+                f"BehaviorTree ID {tree_id!r} defined twice", file=file, line=element.line
+            )
+        if len(element.children) != 1:
+            raise TreeError(
+                f"BehaviorTree {tree_id!r} must have exactly 1 root node, "
+                f"has {len(element.children)}",
+                file=file,
+                line=element.line,
+                node_path=tree_id,
+            )
+        trees[tree_id] = element
+    if not trees:
+        raise TreeError("no <BehaviorTree> in the document", file=file, line=root.line)
+    chosen = main_tree or root.attrs.get("main_tree_to_execute")
+    if chosen is None:
+        if len(trees) > 1:
+            raise TreeError(
+                f"several trees ({', '.join(trees)}) and no main_tree_to_execute",
+                file=file,
+                line=root.line,
+            )
+        chosen = next(iter(trees))
+    if chosen not in trees:
+        raise TreeError(
+            f"main tree {chosen!r} is not defined (trees: {', '.join(trees)})",
+            file=file,
+            line=root.line,
+        )
+    return TreeDocument(file=file, trees=trees, main_tree=chosen)
+
+
+class _Builder:
+    """Instantiates the nodes of one document against one registry."""
+
+    def __init__(self, document: TreeDocument, registry: NodeRegistry) -> None:
+        self.document = document
+        self.registry = registry
+        self.converters: dict[Any, Converter] = registry.converters
+
+    def error(self, message: str, element: XmlElement, path: str) -> TreeError:
+        return TreeError(message, file=self.document.file, line=element.line, node_path=path)
+
+    def build_tree(
+        self, tree_id: str, blackboard: Blackboard, path: str, stack: tuple[str, ...]
+    ) -> BtNode:
+        element = self.document.trees[tree_id].children[0]
+        return self.build(element, blackboard, path, (*stack, tree_id))
+
+    def build(
+        self, element: XmlElement, blackboard: Blackboard, parent_path: str, stack: tuple[str, ...]
+    ) -> BtNode:
+        if element.tag == "SubTree":
+            return self.build_subtree(element, blackboard, parent_path, stack)
+        attrs = dict(element.attrs)
+        node_id = element.tag
+        if node_id in _EXPLICIT_TAGS:
+            node_id = attrs.pop("ID", "")
+            if not node_id:
+                raise self.error(f"<{element.tag}> without ID", element, parent_path)
+        name = attrs.pop("name", "") or node_id
+        path = f"{parent_path}/{name}"
+        cls = self.registry.get(node_id)
+        if cls is None:
+            close = difflib.get_close_matches(node_id, self.registry.ids(), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise self.error(f"unknown node ID {node_id!r}{hint}", element, path)
+        node = cls(name=name)
+        node.node_path = path
+        node.source_file = self.document.file
+        node.source_line = element.line
+        try:
+            node.bind(blackboard, attrs, self.converters)
+        except PortError as err:
+            raise self.error(err.message, element, path) from err
+        self.check_children(cls, element, path)
+        self.add_children(node, element, blackboard, path, stack)
+        try:
+            node.check()
+        except PortError as err:
+            raise self.error(err.message, element, path) from err
+        return node
+
+    def add_children(
+        self,
+        node: BtNode,
+        element: XmlElement,
+        blackboard: Blackboard,
+        path: str,
+        stack: tuple[str, ...],
+    ) -> None:
+        seen: dict[str, int] = {}
+        for child_element in element.children:
+            child = self.build(child_element, blackboard, path, stack)
+            count = seen.get(child.name, 0) + 1
+            seen[child.name] = count
+            if count > 1:
+                _rename_path(child, f"{path}/{child.name}#{count}")
+            node.add_child(child)
+
+    def check_children(self, cls: type[BtNode], element: XmlElement, path: str) -> None:
+        count = len(element.children)
+        low, high = cls.MIN_CHILDREN, cls.MAX_CHILDREN
+        if low <= count and (high is None or count <= high):
+            return
+        if high == 0:
+            expected = "no children (it is a leaf)"
+        elif high == low:
+            expected = f"exactly {low} child{'ren' if low != 1 else ''}"
+        elif high is None:
+            expected = f"at least {low} child{'ren' if low != 1 else ''}"
+        else:
+            expected = f"{low} to {high} children"
+        raise self.error(f"{cls.node_id()} needs {expected}, has {count}", element, path)
+
+    def build_subtree(
+        self, element: XmlElement, blackboard: Blackboard, parent_path: str, stack: tuple[str, ...]
+    ) -> BtNode:
+        attrs = element.attrs
+        tree_id = attrs.get("ID", "").strip()
+        name = attrs.get("name", "") or tree_id or "SubTree"
+        path = f"{parent_path}/{name}"
+        if not tree_id:
+            raise self.error("<SubTree> without ID", element, path)
+        if tree_id not in self.document.trees:
+            known = ", ".join(self.document.trees)
+            raise self.error(f"unknown SubTree ID {tree_id!r} (trees: {known})", element, path)
+        if tree_id in stack:
+            cycle = " -> ".join((*stack[stack.index(tree_id) :], tree_id))
+            raise self.error(f"SubTree recursion: {cycle}", element, path)
+        if element.children:
+            raise self.error("<SubTree> must not have children", element, path)
+        try:
+            autoremap = parse_bool(attrs.get("_autoremap", "false"))
+        except ValueError as err:
+            raise self.error(f"_autoremap: {err}", element, path) from err
+        remapping: dict[str, str] = {}
+        literals: dict[str, str] = {}
+        for attr, value in attrs.items():
+            if attr in _SUBTREE_RESERVED:
+                continue
+            if attr.startswith("_"):
+                raise self.error(f"attribute {attr!r} is not supported on <SubTree>", element, path)
+            key = blackboard_key(value, attr)
+            if key is None:
+                literals[attr] = value
+            elif not key:
+                raise self.error(f"port {attr!r}: empty blackboard key", element, path)
+            else:
+                remapping[attr] = key
+        scope = blackboard.scope(remapping, autoremap=autoremap)
+        for attr, value in literals.items():
+            scope.set_local(attr, value)
+        node = SubTree(name=name, tree_id=tree_id)
+        node.node_path = path
+        node.source_file = self.document.file
+        node.source_line = element.line
+        node.bind(scope, {})
+        node.add_child(self.build_tree(tree_id, scope, path, stack))
+        return node
+
+
+def _rename_path(node: BtNode, new_path: str) -> None:
+    """Re-root the paths of ``node``'s subtree at ``new_path`` (duplicate sibling names)."""
+    old = node.node_path
+    for descendant in node.iterate():
+        if isinstance(descendant, BtNode) and descendant.node_path.startswith(old):
+            descendant.node_path = new_path + descendant.node_path[len(old) :]
+
+
+def load_tree(
+    source: str | Path,
+    registry: NodeRegistry,
+    *,
+    main_tree: str | None = None,
+    blackboard: Blackboard | None = None,
+) -> BtTree:
+    """Load and validate a BT.CPP v4 tree.
+
+    Args:
+        source: a :class:`~pathlib.Path`, a path string, or XML text (starting with ``<``).
+        registry: the node classes the tree may use.
+        main_tree: the ``BehaviorTree`` ID to run (default: ``main_tree_to_execute``,
+            or the only tree of the document).
+        blackboard: the root blackboard (default: a new, empty one).
+
+    Raises:
+        TreeError: any problem with the document, located by file, line and node path.
+    """
+    text, file = read_source(source)
+    document = parse_document(text, file, main_tree=main_tree)
+    board = blackboard if blackboard is not None else Blackboard()
+    root = _Builder(document, registry).build_tree(
+        document.main_tree, board, document.main_tree, ()
+    )
+    return BtTree(root, board, name=document.main_tree, file=file, tree_ids=tuple(document.trees))

@@ -1,0 +1,250 @@
+"""The deterministic Jackal simulator: physics, sensors and ground truth in sim time.
+
+Tasks on the executor (docs/architecture.md, executor priorities)::
+
+    priority 0   sim.physics   50 Hz   command → kinematics → pose → contacts → encoders
+    priority 10  sim.odometry  50 Hz   /odom        (wheel odometry, odom → base_link)
+    priority 10  sim.imu       50 Hz   /imu/data
+    priority 10  sim.lidar     10–40 Hz /scan       (laser frame, inf = no return)
+    priority 10  sim.gnss      5 Hz    /gps/fix
+
+The command applied over a physics step (t − dt, t] is the last ``/cmd_vel`` received
+before t (the stack publishes after the physics step of the same instant), unless
+older than ``cmd_timeout_s`` (then zero), or a :class:`DisturbanceWindow` is active
+(its twist replaces the command: the teleop scenario, §4.2.3). Contact of the
+footprint with any circle is one :class:`CollisionEvent`; the robot stops and stays
+stopped. Ground truth (``ground_truth``, ``true_twist``, ``collisions``) is for the
+evaluation only and never published on the stack's topics. With
+``tf_mode="ground_truth"`` the sim also sets ``map → odom`` = identity and
+``odom → base_link`` = the true pose, to test one layer in isolation.
+
+Randomness: one ``SeedSequence(seed)`` spawns an independent stream per sensor, so
+the same seed and command sequence give bit-identical runs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.executor import Executor
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, LaserScan, Odometry, Twist
+from vinenav.core.tf import TfBuffer
+from vinenav.sim.collision import FootprintChecker
+from vinenav.sim.config import SimConfig, resolve_sim_config
+from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
+from vinenav.sim.gnss import GnssModel
+from vinenav.sim.imu import ImuModel
+from vinenav.sim.kinematics import integrate_arc, step_velocity
+from vinenav.sim.lidar import beam_angles, cast_ranges
+from vinenav.sim.odometry import WheelOdometry
+from vinenav.world.model import World
+
+TfMode = Literal["none", "ground_truth"]
+
+
+def _diag3(a: float, b: float, c: float) -> np.ndarray:
+    return np.array([[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]])
+
+
+class Simulator:
+    """A Jackal in a vineyard world, driven by ``/cmd_vel``, publishing its sensors."""
+
+    def __init__(
+        self,
+        world: World,
+        bus: Bus,
+        tf: TfBuffer,
+        clock: Clock,
+        *,
+        config: SimConfig | None = None,
+        seed: int = 0,
+        tf_mode: TfMode = "none",
+    ) -> None:
+        if tf_mode not in ("none", "ground_truth"):
+            raise SimError(f"tf_mode must be 'none' or 'ground_truth', got {tf_mode!r}")
+        if seed < 0:
+            raise SimError(f"seed must be >= 0, got {seed}")
+        self.world = world
+        self.bus = bus
+        self.tf = tf
+        self.clock = clock
+        self.config = resolve_sim_config(config or SimConfig(), world.config)
+        self.seed = seed
+        self.tf_mode: TfMode = tf_mode
+
+        streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)]
+        cfg = self.config
+        self.odometry = WheelOdometry(cfg.odometry, cfg.robot.track_m, streams[0])
+        self.imu = ImuModel(cfg.imu, streams[1])
+        self._lidar_rng = streams[2]
+        self.gnss = GnssModel(cfg.gnss, world.origin, streams[3])
+
+        self.ground_truth: Pose2D = world.start_pose()
+        self.true_twist = Twist()
+        self.collisions: list[CollisionEvent] = []
+        self.stopped = False
+        self.steps = 0
+
+        lidar = cfg.lidar
+        self.laser_mount = Pose2D(
+            lidar.mount_x_m, lidar.mount_y_m, math.radians(lidar.mount_yaw_deg)
+        )
+        self.beam_angles_rad = beam_angles(lidar.fov_rad, lidar.n_beams)
+        self._footprint = FootprintChecker(
+            world.circles, cfg.robot.footprint_length_m, cfg.robot.footprint_width_m
+        )
+        self._cmd = Twist()
+        self._cmd_stamp_s = -math.inf
+        self._disturbances: tuple[DisturbanceWindow, ...] = ()
+        self._last_physics_s: float | None = None
+        self._last_imu_s: float | None = None
+        self._accel = (0.0, 0.0)
+        self._in_contact = False
+        bus.subscribe("/cmd_vel", self._on_cmd_vel)
+
+    # ------------------------------------------------------------------ wiring
+    def attach(self, executor: Executor) -> None:
+        """Register physics (priority 0) and sensors (priority 10); publish static TF."""
+        now = self.clock.now_s
+        self.tf.set_transform("base_link", "laser", self.laser_mount, now, static=True)
+        if self.tf_mode == "ground_truth":
+            self.tf.set_transform("map", "odom", Pose2D(), now, static=True)
+            self.tf.set_transform("odom", "base_link", self.ground_truth, now)
+        cfg = self.config
+        executor.add_task("sim.physics", cfg.physics_rate_hz, self.step_physics, priority=0)
+        executor.add_task("sim.odometry", cfg.odometry.rate_hz, self.publish_odometry, priority=10)
+        executor.add_task("sim.imu", cfg.imu.rate_hz, self.publish_imu, priority=10)
+        executor.add_task("sim.lidar", cfg.lidar.rate_hz, self.publish_scan, priority=10)
+        executor.add_task("sim.gnss", cfg.gnss.rate_hz, self.publish_fix, priority=10)
+
+    def set_disturbances(self, windows: Sequence[DisturbanceWindow]) -> None:
+        """Replace the injected teleop windows (they override /cmd_vel while active)."""
+        self._disturbances = tuple(windows)
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        self._cmd = msg
+        self._cmd_stamp_s = self.clock.now_s
+
+    def command_at(self, t_s: float) -> Twist:
+        """The command in force at ``t_s``: a disturbance, the last /cmd_vel, or zero."""
+        for window in self._disturbances:
+            if window.active(t_s):
+                return window.twist
+        timeout = self.config.robot.cmd_timeout_s
+        if timeout > 0.0 and t_s - self._cmd_stamp_s > timeout + 1e-9:
+            return Twist()
+        return self._cmd
+
+    # ----------------------------------------------------------------- physics
+    def step_physics(self, now_s: float) -> None:
+        """Advance the true state from the previous physics step to ``now_s``."""
+        last = self._last_physics_s
+        self._last_physics_s = now_s
+        if last is None:
+            self._check_contact(now_s)
+            self._publish_true_tf(now_s)
+            return
+        dt = now_s - last
+        if dt <= 0.0:
+            return
+        self.steps += 1
+        if self.stopped:
+            self.true_twist = Twist()
+            self._accel = (0.0, 0.0)
+            self.odometry.update(0.0, 0.0, dt)
+            return
+        cmd = self.command_at(last)
+        v0, w0 = self.true_twist.linear_x_mps, self.true_twist.angular_z_radps
+        v, w = step_velocity(v0, w0, cmd.linear_x_mps, cmd.angular_z_radps, self.config.robot, dt)
+        self.ground_truth = integrate_arc(self.ground_truth, v, w, dt)
+        self.true_twist = Twist(v, w)
+        self._accel = ((v - v0) / dt, v * w)
+        self.odometry.update(v * dt, w * dt, dt)
+        self._check_contact(now_s)
+        self._publish_true_tf(now_s)
+
+    def _check_contact(self, now_s: float) -> None:
+        idx, clearance = self._footprint.contacts(self.ground_truth)
+        touching = len(idx) > 0
+        if touching and not self._in_contact:
+            deepest = int(idx[int(np.argmin(clearance))])
+            pose = self.ground_truth
+            self.collisions.append(CollisionEvent(now_s, pose.x_m, pose.y_m, deepest))
+            self.stopped = True
+            self.true_twist = Twist()
+        self._in_contact = touching
+
+    def _publish_true_tf(self, now_s: float) -> None:
+        if self.tf_mode == "ground_truth":
+            self.tf.set_transform("odom", "base_link", self.ground_truth, now_s)
+
+    # ----------------------------------------------------------------- sensors
+    def publish_odometry(self, now_s: float) -> None:
+        """Publish /odom: wheel odometry pose in ``odom`` and body twist."""
+        odo = self.odometry
+        var_v, var_w = odo.twist_variances()
+        msg = Odometry(
+            header=Header(now_s, "odom"),
+            child_frame_id="base_link",
+            pose=odo.pose,
+            twist=Twist(odo.v_mps, odo.w_radps),
+            pose_covariance=_diag3(
+                odo.variance_xy_m2 + 1e-9, odo.variance_xy_m2 + 1e-9, odo.variance_yaw_rad2 + 1e-9
+            ),
+            twist_covariance=_diag3(var_v, 1e-9, var_w),
+        )
+        self.bus.publish("/odom", msg)
+
+    def publish_imu(self, now_s: float) -> None:
+        """Publish /imu/data."""
+        dt = 0.0 if self._last_imu_s is None else now_s - self._last_imu_s
+        self._last_imu_s = now_s
+        gt = self.ground_truth
+        msg = self.imu.measure(
+            now_s, gt.yaw_rad, self.true_twist.angular_z_radps, self._accel[0], self._accel[1], dt
+        )
+        self.bus.publish("/imu/data", msg)
+
+    def true_scan_ranges(self) -> np.ndarray:
+        """Noise-free ranges (m) from the true laser pose (evaluation and tests)."""
+        laser = self.ground_truth.compose(self.laser_mount)
+        return cast_ranges(
+            self.world.circles, laser, self.beam_angles_rad, self.config.lidar.range_max_m
+        )
+
+    def publish_scan(self, now_s: float) -> None:
+        """Publish /scan in ``laser``: +inf no return, −inf closer than range_min (REP 117)."""
+        cfg = self.config.lidar
+        ranges = self.true_scan_ranges()
+        noise = self._lidar_rng.standard_normal(len(ranges)) * cfg.noise_std_m
+        hit = np.isfinite(ranges)
+        ranges[hit] = ranges[hit] + noise[hit]
+        ranges[ranges > cfg.range_max_m] = np.inf
+        ranges[ranges < cfg.range_min_m] = -np.inf
+        angles = self.beam_angles_rad
+        msg = LaserScan(
+            header=Header(now_s, "laser"),
+            angle_min_rad=float(angles[0]),
+            angle_max_rad=float(angles[-1]),
+            angle_increment_rad=float(angles[1] - angles[0]),
+            time_increment_s=0.0,
+            scan_time_s=1.0 / cfg.rate_hz,
+            range_min_m=cfg.range_min_m,
+            range_max_m=cfg.range_max_m,
+            ranges=ranges,
+        )
+        self.bus.publish("/scan", msg)
+
+    def publish_fix(self, now_s: float) -> None:
+        """Publish /gps/fix."""
+        gt = self.ground_truth
+        xy = np.array([[gt.x_m, gt.y_m]])
+        under = bool(self.world.in_vine_block(xy)[0])
+        self.bus.publish("/gps/fix", self.gnss.measure(now_s, gt.x_m, gt.y_m, under))

@@ -1,0 +1,106 @@
+"""The thesis' custom BT nodes (Table 3.1, §3.3.3, §3.4.1) and the two main trees.
+
+=============================  ==========  =============================================
+node                           kind        what it does
+=============================  ==========  =============================================
+``ClusteringNodeAction``       Action      scan → EM clusters → row line equations
+``RowLinesNodeAction``         Action      EMA lines, wall PointCloud2, end of row (§3.4.4)
+``CustomGoalUpdaterAction``    Action      in-row (eq. 3.3–3.4) / end-row circle goals
+``FixedFramePubNodeAction``    Action      copies map → base_link, publishes ``local``
+``Nav2ClientAction``           Action      NavigateThroughPoses client with the NavBT
+``GPSCheckerNodeAction``       Action      haversine waypoint check, switches the mode
+``setBlackboardBoolAction``    Action      sets a Bool key
+``RowsDownCounterAction``      Action      down counter of row ends → ``/end_of_mission``
+``BlackboardBoolCondition``    Condition   a Bool key as status
+``RosTopicCondition``          Condition   a Bool topic as status
+=============================  ==========  =============================================
+
+Trees (package data, BT.CPP v4 XML): ``trees/main_gnss.xml`` (baseline, Fig.
+3.8–3.10) and ``trees/main_lidar.xml`` (position agnostic, Fig. 3.12–3.14); see
+:func:`main_tree_path`. The NavBT (Fig. 3.5) lives in :mod:`vinenav.navigation`.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from vinenav.behaviors.blackboard_nodes import BlackboardBoolCondition, SetBlackboardBoolAction
+from vinenav.behaviors.clustering import ClusteringNodeAction
+from vinenav.behaviors.fixed_frame import FixedFramePubNodeAction
+from vinenav.behaviors.goal_updater import CustomGoalUpdaterAction
+from vinenav.behaviors.gps_checker import GPSCheckerNodeAction
+from vinenav.behaviors.nav2_client import Nav2ClientAction
+from vinenav.behaviors.row_lines import RowLinesNodeAction
+from vinenav.behaviors.services import GoalHandleLike, NavigationClient
+from vinenav.behaviors.topic_nodes import (
+    END_OF_MISSION_TOPIC,
+    RosTopicCondition,
+    RowsDownCounterAction,
+)
+from vinenav.behaviors.waypoints import (
+    GnssWaypoint,
+    WaypointList,
+    WaypointsError,
+    load_waypoints,
+    waypoints_from_document,
+)
+from vinenav.bt.node import BtNode
+from vinenav.bt.registry import NodeRegistry
+
+#: Every node class of this package, in Table 3.1 order.
+NODE_CLASSES: tuple[type[BtNode], ...] = (
+    ClusteringNodeAction,
+    CustomGoalUpdaterAction,
+    FixedFramePubNodeAction,
+    Nav2ClientAction,
+    RowLinesNodeAction,
+    SetBlackboardBoolAction,
+    BlackboardBoolCondition,
+    RosTopicCondition,
+    GPSCheckerNodeAction,
+    RowsDownCounterAction,
+)
+
+#: Algorithm name → main tree file name.
+MAIN_TREES: dict[str, str] = {"gnss": "main_gnss.xml", "lidar": "main_lidar.xml"}
+
+
+def register_nodes(registry: NodeRegistry) -> None:
+    """Register every custom node of the thesis in ``registry``."""
+    for cls in NODE_CLASSES:
+        registry.register(cls)
+
+
+def main_tree_path(algorithm: str) -> Path:
+    """The packaged main tree of ``algorithm`` (``gnss`` or ``lidar``)."""
+    name = MAIN_TREES.get(algorithm)
+    if name is None:
+        raise KeyError(f"no main tree for algorithm {algorithm!r} (known: {sorted(MAIN_TREES)})")
+    return Path(str(resources.files("vinenav.behaviors") / "trees" / name))
+
+
+__all__ = [
+    "END_OF_MISSION_TOPIC",
+    "MAIN_TREES",
+    "NODE_CLASSES",
+    "BlackboardBoolCondition",
+    "ClusteringNodeAction",
+    "CustomGoalUpdaterAction",
+    "FixedFramePubNodeAction",
+    "GPSCheckerNodeAction",
+    "GnssWaypoint",
+    "GoalHandleLike",
+    "Nav2ClientAction",
+    "NavigationClient",
+    "RosTopicCondition",
+    "RowLinesNodeAction",
+    "RowsDownCounterAction",
+    "SetBlackboardBoolAction",
+    "WaypointList",
+    "WaypointsError",
+    "load_waypoints",
+    "main_tree_path",
+    "register_nodes",
+    "waypoints_from_document",
+]

@@ -1,0 +1,104 @@
+"""``CustomGoalUpdaterAction``: the goals of §3.2.3 and §3.4.3 from the row lines (Table 3.1).
+
+In row: one goal, eq. 3.3–3.4. End row: N goals on the circle of Fig. 3.7 over
+θ_tot, turning alternately left and right (serpentine, §4.2.2), plus the two extra
+goals of §3.4.3 when ``extra_goals`` is set. The maths is in
+:mod:`vinenav.behaviors.goals`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+from vinenav.behaviors.goals import (
+    GoalComputationError,
+    endrow_goals,
+    inrow_goal,
+    row_axes,
+    turn_is_left,
+)
+from vinenav.bt.context import BtContext
+from vinenav.bt.node import BtNode, Status
+from vinenav.bt.ports import Port, input_port, output_port
+from vinenav.core.bus import Bus
+from vinenav.core.messages import Header, PoseStamped, RowLines
+from vinenav.core.tf import TfBuffer, TfError
+
+
+class CustomGoalUpdaterAction(BtNode):
+    """Updates goals based on current navigation data (Table 3.1).
+
+    Ports:
+        inrow (in, bool): the navigation mode; selects the in-row or end-row goals.
+        frame_id (in, str, default ``map``): navigation frame of the goals.
+        lines_topic (in, str, default ``/row_lines``): the averaged row lines.
+        delta_x_m (in, float, default 2.0): Δx of eq. 3.3 (its sign follows the travel).
+        goals_number (in, int, default 6): N goals on the circle.
+        theta_tot_deg (in, float, default 180): θ_tot, total turn angle.
+        extra_goals (in, bool, default false): add the exit and entry goals of §3.4.3.
+        exit_distance_m / entry_distance_m (in, float, default 1.0 / 1.5).
+        first_turn (in, str, default ``left``): side of the first turn (§4.2.2).
+        row_ends (in, int, default ``{row_ends}``): row ends detected so far; the
+            k-th turn goes to the first side for odd k, the other for even k.
+        goals (out, list[PoseStamped], default ``{goals}``).
+
+    Returns SUCCESS with the goals written; FAILURE without both row lines or TF.
+    Services: Bus, TfBuffer.
+    """
+
+    PORTS: ClassVar[tuple[Port, ...]] = (
+        input_port("inrow", bool, description="navigation mode key, {inrow}"),
+        input_port("frame_id", str, default="map", description="navigation frame"),
+        input_port("lines_topic", str, default="/row_lines", description="averaged RowLines"),
+        input_port("robot_frame", str, default="base_link", description="robot frame"),
+        input_port("delta_x_m", float, default=2.0, description="m, Δx of eq. 3.3, > 0"),
+        input_port("goals_number", int, default=6, description="N goals on the circle, ≥ 1"),
+        input_port("theta_tot_deg", float, default=180.0, description="deg, θ_tot of §3.2.3"),
+        input_port("extra_goals", bool, default=False, description="§3.4.3 exit/entry goals"),
+        input_port("exit_distance_m", float, default=1.0, description="m, exit goal ahead"),
+        input_port("entry_distance_m", float, default=1.5, description="m, entry goal beyond G_N"),
+        input_port("first_turn", str, default="left", description="left | right"),
+        input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
+        output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
+    )
+
+    def on_setup(self, context: BtContext) -> None:
+        self._bus = context.require(Bus)
+        self._tf = context.require(TfBuffer)
+        self._clock = context.clock
+
+    def update(self) -> Status:
+        frame = str(self.get_input("frame_id"))
+        lines = self._bus.latest(str(self.get_input("lines_topic")), RowLines)
+        if lines is None or not lines.valid or lines.header.frame_id != frame:
+            return Status.FAILURE
+        try:
+            robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
+        except TfError:
+            return Status.FAILURE
+        first = str(self.get_input("first_turn"))
+        if first not in ("left", "right"):
+            raise self.error(f"first_turn must be left or right, got {first!r}")
+        try:
+            axes = row_axes(lines, robot)
+            if bool(self.get_input("inrow")):
+                poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
+            else:
+                extra = bool(self.get_input("extra_goals"))
+                poses = endrow_goals(
+                    robot,
+                    axes,
+                    goals_number=int(self.get_input("goals_number")),
+                    theta_tot_rad=math.radians(float(self.get_input("theta_tot_deg"))),
+                    turn_left=turn_is_left(
+                        max(1, int(self.get_input("row_ends"))), first_turn_left=first == "left"
+                    ),
+                    exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
+                    entry_m=float(self.get_input("entry_distance_m")) if extra else 0.0,
+                )
+        except GoalComputationError:
+            return Status.FAILURE
+        header = Header(self._clock.now_s, frame)
+        self.set_output("goals", [PoseStamped(header, p) for p in poses])
+        return Status.SUCCESS

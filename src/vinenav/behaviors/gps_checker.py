@@ -1,0 +1,81 @@
+"""``GPSCheckerNodeAction``: end of row from GNSS waypoints (§3.3.3, eq. 3.5–3.8).
+
+At each tick, the haversine distance between the latest fix and the next waypoint
+is compared with a threshold; below it, the navigation mode switches (``start``
+waypoint → in-row, ``end`` → end-row) and the reference waypoint advances. After the
+last waypoint the mission is over: ``Bool(true)`` on ``/end_of_mission``.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from vinenav.behaviors.topic_nodes import END_OF_MISSION_TOPIC
+from vinenav.behaviors.waypoints import WaypointList, load_waypoints
+from vinenav.bt.context import BtContext
+from vinenav.bt.node import BtNode, Status
+from vinenav.bt.ports import Port, input_port, output_port
+from vinenav.core.bus import Bus
+from vinenav.core.geodesy import haversine_m
+from vinenav.core.messages import Bool, NavSatFix, NavSatStatus
+
+
+class GPSCheckerNodeAction(BtNode):
+    """Switches the navigation mode at the GNSS row waypoints (§3.3.3).
+
+    Ports:
+        waypoints_file (in, str, default ""): the YAML of ``vinenav world waypoints``;
+            empty = the :class:`WaypointList` service of the context.
+        threshold_m (in, float, default 1.0): haversine distance that reaches a waypoint.
+        start_threshold_m (in, float, default 0 = ``threshold_m``): the distance for row
+            entries (``start``), which the end-row circle reaches from beside rather
+            than through (docs/decisions.md).
+        fix_topic (in, str, default ``/gps/fix``), end_topic (in, default ``/end_of_mission``).
+        inrow (out, bool, default ``{inrow}``): navigation mode key.
+        waypoint_index (out, int, default ``{waypoint_index}``): next waypoint.
+        row_ends (out, int, default ``{row_ends}``): ``end`` waypoints reached so far.
+
+    Returns SUCCESS; RUNNING until the first valid fix arrives. Service: Bus.
+    """
+
+    PORTS: ClassVar[tuple[Port, ...]] = (
+        input_port("waypoints_file", str, default="", description="waypoint YAML file"),
+        input_port("threshold_m", float, default=1.0, description="m, waypoint reached, > 0"),
+        input_port("start_threshold_m", float, default=0.0, description="m, for start waypoints"),
+        input_port("fix_topic", str, default="/gps/fix", description="NavSatFix topic"),
+        input_port("end_topic", str, default=END_OF_MISSION_TOPIC, description="Bool topic"),
+        output_port("inrow", bool, default="{inrow}", description="navigation mode key"),
+        output_port("waypoint_index", int, default="{waypoint_index}", description="next one"),
+        output_port("row_ends", int, default="{row_ends}", description="end waypoints reached"),
+    )
+
+    def on_setup(self, context: BtContext) -> None:
+        self._bus = context.require(Bus)
+        path = str(self.get_input("waypoints_file"))
+        self._waypoints = load_waypoints(path) if path else context.require(WaypointList)
+        self._index = 0
+        self._ends = 0
+
+    def update(self) -> Status:
+        threshold = float(self.get_input("threshold_m"))
+        if not threshold > 0.0:
+            raise self.error(f"threshold_m must be > 0, got {threshold}")
+        end_topic = str(self.get_input("end_topic"))
+        fix = self._bus.latest(str(self.get_input("fix_topic")), NavSatFix)
+        if fix is None or fix.status == NavSatStatus.NO_FIX:
+            return Status.RUNNING
+        wps = self._waypoints.waypoints
+        if self._index < len(wps):
+            wp = wps[self._index]
+            d = haversine_m(fix.latitude_deg, fix.longitude_deg, wp.latitude_deg, wp.longitude_deg)
+            start_threshold = float(self.get_input("start_threshold_m"))
+            limit = start_threshold if wp.kind == "start" and start_threshold > 0.0 else threshold
+            if d < limit:
+                self.set_output("inrow", wp.kind == "start")
+                if wp.kind == "end":
+                    self._ends += 1
+                self._index += 1
+        self.set_output("waypoint_index", self._index)
+        self.set_output("row_ends", self._ends)
+        self._bus.publish(end_topic, Bool(self._index >= len(wps)))
+        return Status.SUCCESS

@@ -1,0 +1,125 @@
+"""``RowLinesNodeAction``: EMA row lines, wall cloud, end of row (§3.2.2, §3.4.4, Table 3.1).
+
+Every ``/row_lines_raw`` message feeds the EMA filter (eq. 3.1–3.2) as it arrives, so
+the window fills during the settling delay too. The filter (and the end-of-row
+detector) restart when the navigation frame moves (``local`` recomputed at a row
+entry) or when raw lines resume after a pause (clustering is disabled in the turns):
+both mean a new row.
+
+On each tick the node publishes the averaged lines (``/row_lines``) and the artificial
+wall cloud (``/row_walls``, N points per line between x_min and x_max) and, with
+``detect_end`` (position agnostic), runs the §3.4.4 end-of-row test on the latest
+raw lines: on detection it writes ``inrow = false`` so the end-row subtree runs on
+the next tick.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from vinenav.behaviors.goals import travel_sign
+from vinenav.bt.context import BtContext
+from vinenav.bt.node import BtNode, Status
+from vinenav.bt.ports import Port, input_port, output_port
+from vinenav.core.bus import Bus
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, PointCloud2, RowLines
+from vinenav.core.tf import TfBuffer, TfError
+from vinenav.perception import EndOfRowDetector, EndOfRowEvent, PerceptionConfig, RowLinesFilter
+
+
+class RowLinesNodeAction(BtNode):
+    """Publishes PointCloud2 data from the received row line equations (Table 3.1).
+
+    Ports:
+        frame_id (in, str, default ``map``): navigation frame.
+        input_topic (in, default ``/row_lines_raw``), lines_topic (in, default
+        ``/row_lines``), cloud_topic (in, default ``/row_walls``).
+        points_per_line (in, int, default 0 = the filter config's N).
+        detect_end (in, bool, default false): run the §3.4.4 end-of-row test.
+        reset_after_gap_s (in, float, default 0.5): a pause in the raw lines longer
+            than this restarts the filter (a new row).
+        inrow (out, bool, default ``{inrow}``): written ``false`` at the end of the row.
+
+    Returns SUCCESS when both averaged lines exist, RUNNING while waiting for them.
+    Services: Bus, TfBuffer, optionally a :class:`PerceptionConfig`.
+    """
+
+    PORTS: ClassVar[tuple[Port, ...]] = (
+        input_port("frame_id", str, default="map", description="navigation frame"),
+        input_port("input_topic", str, default="/row_lines_raw", description="raw RowLines"),
+        input_port("lines_topic", str, default="/row_lines", description="averaged RowLines"),
+        input_port("cloud_topic", str, default="/row_walls", description="wall PointCloud2"),
+        input_port("points_per_line", int, default=0, description="N wall points per line"),
+        input_port("detect_end", bool, default=False, description="§3.4.4 end-of-row test"),
+        input_port("reset_after_gap_s", float, default=0.5, description="s, pause that restarts"),
+        input_port("robot_frame", str, default="base_link", description="robot frame"),
+        output_port("inrow", bool, default="{inrow}", description="navigation mode key"),
+    )
+
+    def on_setup(self, context: BtContext) -> None:
+        self._bus = context.require(Bus)
+        self._tf = context.require(TfBuffer)
+        cfg = context.get(PerceptionConfig) or PerceptionConfig()
+        self._filter = RowLinesFilter(cfg.filter)
+        self._end = EndOfRowDetector(cfg.end_of_row)
+        self._frame = str(self.get_input("frame_id"))
+        self._robot_frame = str(self.get_input("robot_frame"))
+        self._gap_s = float(self.get_input("reset_after_gap_s"))
+        self._frame_pose: Pose2D | None = None
+        self._last_raw: RowLines | None = None
+        self._last_used_stamp_s: float | None = None
+        self._needs_end_reset = True
+        #: Every end-of-row detection of the mission (for the record).
+        self.events: list[EndOfRowEvent] = []
+        self._bus.subscribe(str(self.get_input("input_topic")), self._on_raw)
+
+    def _on_raw(self, msg: RowLines) -> None:
+        if msg.header.frame_id != self._frame:
+            return
+        try:
+            robot = self._tf.lookup(self._frame, self._robot_frame)
+            frame_pose = self._tf.lookup("map", self._frame)
+        except TfError:
+            return
+        last = self._last_raw
+        gap = last is None or msg.header.stamp_s - last.header.stamp_s > self._gap_s
+        if gap or frame_pose != self._frame_pose:
+            self._filter.reset()
+            self._needs_end_reset = True
+            self._frame_pose = frame_pose
+        self._filter.update(msg, robot)
+        self._last_raw = msg
+
+    def update(self) -> Status:
+        try:
+            robot = self._tf.lookup(self._frame, self._robot_frame)
+        except TfError:
+            return Status.FAILURE
+        if self._needs_end_reset:
+            self._end.reset(travel_sign(robot.yaw_rad))
+            self._needs_end_reset = False
+        average = self._filter.average()
+        stamp = average.header.stamp_s
+        self._bus.publish(
+            str(self.get_input("lines_topic")),
+            RowLines(Header(stamp, self._frame), average.left, average.right),
+        )
+        n = int(self.get_input("points_per_line"))
+        cloud = self._filter.wall_cloud(n if n > 0 else None)
+        self._bus.publish(
+            str(self.get_input("cloud_topic")), PointCloud2(Header(stamp, self._frame), cloud)
+        )
+        raw = self._last_raw
+        if (
+            bool(self.get_input("detect_end"))
+            and raw is not None
+            and raw.header.stamp_s != self._last_used_stamp_s
+            and not self._end.detected
+        ):
+            self._last_used_stamp_s = raw.header.stamp_s
+            if self._end.update(raw, average, self._filter.samples, robot.x_m):
+                if self._end.event is not None:
+                    self.events.append(self._end.event)
+                self.set_output("inrow", False)
+        return Status.SUCCESS if average.valid else Status.RUNNING

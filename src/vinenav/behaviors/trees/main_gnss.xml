@@ -1,0 +1,64 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Baseline (GNSS-dependent) MainBT (thesis §3.3.1, Fig. 3.8-3.10), ticked at 10 Hz (§4.2.2).
+  Navigation frame: `map`. End of row: GPSCheckerNodeAction on the row waypoints
+  (the YAML of `vinenav world waypoints`, or the mission's in-memory list).
+
+  Blackboard keys set by the mission before the first tick:
+    inrow (bool)          navigation mode: true = in-row, false = end-row
+    clustering (bool)     Enable Clustering
+    gps_check (bool)      GPS navigation-state detection enabled
+    goal_reached (bool)   the end-row trajectory's last goal was reached
+    row_ends (int)        end waypoints reached so far (written by GPSCheckerNodeAction)
+-->
+<root BTCPP_format="4" main_tree_to_execute="MainGnss">
+  <BehaviorTree ID="MainGnss">
+    <PipelineSequence name="Root">
+      <RosTopicCondition name="EndOfMission" topic_name="/end_of_mission" expected="false"/>
+      <Fallback name="GPSCheck">
+        <BlackboardBoolCondition name="IsGPSCheckDisabled" key="{gps_check}" expected="false"/>
+        <GPSCheckerNodeAction name="GPSChecker" waypoints_file="" threshold_m="0.3"
+                              start_threshold_m="1.5" inrow="{inrow}" row_ends="{row_ends}"/>
+      </Fallback>
+      <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="map"/>
+      <ReactiveFallback name="Nav">
+        <SubTree ID="InRow" _autoremap="true"/>
+        <SubTree ID="EndRow" _autoremap="true"/>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.9 -->
+  <BehaviorTree ID="InRow">
+    <PipelineSequence name="InRow">
+      <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
+      <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+      <RowLinesNodeAction name="RowLines" frame_id="map" detect_end="false"/>
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="{inrow}" frame_id="map" delta_x_m="2.0"
+                               goals="{goals}"/>
+      <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.10 -->
+  <BehaviorTree ID="EndRow">
+    <PipelineSequence name="EndRow">
+      <BlackboardBoolCondition name="IsEndrow" key="{inrow}" expected="false"/>
+      <ReactiveFallback name="Endrow">
+        <Sequence name="GoalReachedEndrow">
+          <BlackboardBoolCondition name="GoalReached" key="{goal_reached}"/>
+          <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+          <setBlackboardBoolAction name="EnableGPSCheck" key="{gps_check}" value="true"/>
+        </Sequence>
+        <Sequence name="EndrowNav">
+          <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
+          <setBlackboardBoolAction name="DisableGPSCheck" key="{gps_check}" value="false"/>
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="{inrow}" frame_id="map"
+                                   goals_number="6" theta_tot_deg="180" extra_goals="false"
+                                   first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
+          <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+        </Sequence>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+</root>

@@ -1,0 +1,82 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Position agnostic MainBT (thesis §3.4.1, Fig. 3.12-3.14), ticked at 10 Hz (§4.2.2).
+  Navigation frame: `local`, a copy of map -> base_link taken at start and at each row entry.
+
+  Blackboard keys set by the mission before the first tick:
+    rows (int)            rows to cover: the start of the end-of-mission down counter
+    inrow (bool)          navigation mode: true = in-row, false = end-row
+    clustering (bool)     Enable Clustering
+    settling (bool)       Settling (true at start: fill the EMA window before moving)
+    first_tf (bool)       compute the `local` frame on the first tick
+    goal_reached (bool)   the end-row trajectory's last goal was reached
+    row_ends (int)        row ends detected so far (written by the down counter)
+-->
+<root BTCPP_format="4" main_tree_to_execute="MainLidar">
+  <BehaviorTree ID="MainLidar">
+    <PipelineSequence name="Root">
+      <RowsDownCounterAction name="EndRowDownCounter" rows="{rows}" inrow="{inrow}"
+                             topic_name="/end_of_mission" remaining="{rows_remaining}" row_ends="{row_ends}"/>
+      <RosTopicCondition name="EndOfMission" topic_name="/end_of_mission" expected="false"/>
+      <Fallback name="FirstTF">
+        <Sequence name="ComputeFirstTF">
+          <BlackboardBoolCondition name="IsFirstTF" key="{first_tf}"/>
+          <FixedFramePubNodeAction name="ComputeLocalFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="local" update="true" transform="{local_transform}"/>
+          <setBlackboardBoolAction name="DisableFirstTF" key="{first_tf}" value="false"/>
+        </Sequence>
+        <FixedFramePubNodeAction name="PublishLocalFrame" parent_frame="map" child_frame="base_link"
+                                 frame_id="local" update="false" transform="{local_transform}"/>
+      </Fallback>
+      <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>
+      <ReactiveFallback name="Settling">
+        <BlackboardBoolCondition name="IsNotSettling" key="{settling}" expected="false"/>
+        <Delay delay_msec="1500">
+          <setBlackboardBoolAction name="SettlingDone" key="{settling}" value="false"/>
+        </Delay>
+      </ReactiveFallback>
+      <ReactiveFallback name="Nav">
+        <SubTree ID="InRow" _autoremap="true"/>
+        <SubTree ID="EndRow" _autoremap="true"/>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.13 -->
+  <BehaviorTree ID="InRow">
+    <PipelineSequence name="InRow">
+      <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
+      <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+      <RowLinesNodeAction name="RowLines" frame_id="local" detect_end="true" inrow="{inrow}"/>
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="{inrow}" frame_id="local" delta_x_m="2.0"
+                               goals="{goals}"/>
+      <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.14 -->
+  <BehaviorTree ID="EndRow">
+    <PipelineSequence name="EndRow">
+      <BlackboardBoolCondition name="IsEndrow" key="{inrow}" expected="false"/>
+      <ReactiveFallback name="Endrow">
+        <Sequence name="EndrowGoalReached">
+          <BlackboardBoolCondition name="GoalReached" key="{goal_reached}"/>
+          <FixedFramePubNodeAction name="UpdateLocalFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="local" update="true" transform="{local_transform}"/>
+          <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+          <setBlackboardBoolAction name="EnableSettling" key="{settling}" value="true"/>
+          <setBlackboardBoolAction name="ClearGoalReached" key="{goal_reached}" value="false"/>
+          <setBlackboardBoolAction name="SetInrow" key="{inrow}" value="true"/>
+        </Sequence>
+        <Sequence name="EndrowNav">
+          <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="{inrow}" frame_id="local"
+                                   goals_number="6" theta_tot_deg="180" extra_goals="true"
+                                   exit_distance_m="1.0" entry_distance_m="1.5"
+                                   first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
+          <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+        </Sequence>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+</root>

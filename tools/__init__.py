@@ -1,0 +1,1 @@
+"""Maintenance scripts (documentation generation); not part of the installed package."""

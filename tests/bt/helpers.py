@@ -64,16 +64,27 @@ class Scripted(BtNode):
 
 
 class Flag(BtNode):
-    """A leaf whose status is set by the test (``flag.result = S``); counts ticks."""
+    """A leaf whose status is set by the test (``flag.result = S``); counts ticks.
+
+    ``queue`` (a list of statuses) is consumed first, one per tick, across
+    activations (Nav2's RecoveryDummy ``returnSuccessOn``).
+    """
 
     def __init__(self, name: str = "") -> None:
         super().__init__(name)
         self.result = S
+        self.queue: list[Status] = []
         self.ticks = 0
+        self.starts = 0
         self.halts = 0
+
+    def initialise(self) -> None:
+        self.starts += 1
 
     def update(self) -> Status:
         self.ticks += 1
+        if self.queue:
+            return self.queue.pop(0)
         return self.result
 
     def on_halt(self) -> None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
 from typing import cast
 
 from vinenav.bt.controls import (
@@ -19,6 +21,7 @@ from vinenav.bt.controls import (
     Sequence,
     SequenceWithMemory,
 )
+from vinenav.bt.errors import TreeError
 from vinenav.bt.decorators import (
     ForceFailure,
     ForceSuccess,
@@ -78,13 +81,49 @@ def full_registry() -> NodeRegistry:
     """
     registry = default_registry()
     for module_name in NODE_PACKAGES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as err:
-            if err.name is not None and module_name.startswith(err.name):
-                continue
-            raise
+        module = _import_optional(module_name)
+        if module is None:
+            continue
         register = getattr(module, "register_nodes", None)
         if callable(register):
             cast(Callable[[NodeRegistry], None], register)(registry)
     return registry
+
+
+def _import_optional(module_name: str) -> object | None:
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as err:
+        if err.name is not None and module_name.startswith(err.name):
+            return None
+        raise
+
+
+def packaged_trees() -> dict[str, Path]:
+    """Tree name → XML file shipped in the ``trees/`` folder of each node package."""
+    found: dict[str, Path] = {}
+    for module_name in NODE_PACKAGES:
+        if _import_optional(module_name) is None:
+            continue
+        folder = resources.files(module_name) / "trees"
+        if not folder.is_dir():
+            continue
+        for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+            if entry.name.endswith(".xml"):
+                found.setdefault(entry.name[: -len(".xml")], Path(str(entry)))
+    return found
+
+
+def resolve_tree(file_or_name: str) -> Path:
+    """An existing XML file, or the packaged tree of that name (``main_gnss``, ...)."""
+    path = Path(file_or_name)
+    if path.exists():
+        return path
+    trees = packaged_trees()
+    stem = file_or_name[: -len(".xml")] if file_or_name.endswith(".xml") else file_or_name
+    if stem in trees:
+        return trees[stem]
+    known = ", ".join(sorted(trees)) or "none"
+    raise TreeError(
+        f"no such file, and no packaged tree named {file_or_name!r} (packaged: {known})"
+    )

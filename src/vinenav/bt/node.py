@@ -144,6 +144,7 @@ class BtNode(py_trees.behaviour.Behaviour):
     def __init__(self, name: str = "") -> None:
         super().__init__(name=name or self.node_id())
         self._bindings: dict[str, PortBinding] = {}
+        self._given: tuple[str, ...] = ()
         self._blackboard: Blackboard | None = None
         self._context: BtContext | None = None
         #: ``Tree/Parent/Node`` path, set by the loader.
@@ -189,7 +190,9 @@ class BtNode(py_trees.behaviour.Behaviour):
         The loader does this for every node; call it yourself to use a node built in
         Python. Raises :class:`PortError` as :func:`bind_ports` does.
         """
-        self._bindings = bind_ports(type(self), attributes or {}, converters)
+        given = attributes or {}
+        self._bindings = bind_ports(type(self), given, converters)
+        self._given = tuple(name for name in self._bindings if name in given)
         self._blackboard = blackboard
 
     def add_child(self, child: py_trees.behaviour.Behaviour) -> None:
@@ -295,12 +298,13 @@ class BtNode(py_trees.behaviour.Behaviour):
         return True
 
     def port_text(self) -> str:
-        """The bound ports as ``name=value`` text (``{key}`` for references), for display."""
+        """The ports set in the XML as ``name=value`` text (``{key}`` for references)."""
         parts = []
-        for name, binding in self._bindings.items():
+        for name in self._given:
+            binding = self._bindings[name]
             if binding.key is not None:
                 parts.append(f"{name}={{{binding.key}}}")
-            elif binding.value is not None and binding.value is not NO_DEFAULT:
+            else:
                 parts.append(f"{name}={binding.value!r}")
         return ", ".join(parts)
 

@@ -33,7 +33,7 @@ def test_sequence_resumes_at_running_child() -> None:
 
 
 def test_sequence_failure_restarts_from_first_child() -> None:
-    tree, a, b, c = _three("Sequence")
+    tree, a, b, _c = _three("Sequence")
     # 1: b=F -> F [I, I, I] ; 2: b=S -> S, a ticked again
     b.result = F
     assert tree.tick() is F
@@ -70,7 +70,7 @@ def test_fallback_resumes_and_stops_at_first_success() -> None:
 
 
 def test_reactive_sequence_reticks_from_first_and_halts_running_child() -> None:
-    tree, a, b, c = _three("ReactiveSequence")
+    tree, a, b, _c = _three("ReactiveSequence")
     # 1: a=S b=R      -> R [I, R, I]   (a reset when b runs)
     b.result = R
     assert tree.tick() is R
@@ -86,7 +86,7 @@ def test_reactive_sequence_reticks_from_first_and_halts_running_child() -> None:
 
 
 def test_reactive_sequence_earlier_running_child_halts_later_one() -> None:
-    tree, a, b, c = _three("ReactiveSequence")
+    tree, a, b, _c = _three("ReactiveSequence")
     # 1: a=S b=R -> R ; 2: a=R -> R, b halted
     b.result = R
     tree.tick()

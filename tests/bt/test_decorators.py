@@ -80,7 +80,7 @@ def test_delay_waits_on_sim_time_without_ticking_child() -> None:
 
 
 def test_delay_zero_still_returns_running_on_first_tick() -> None:
-    tree, clock = build('<Delay delay_msec="0"><Flag name="x"/></Delay>')
+    tree, _clock = build('<Delay delay_msec="0"><Flag name="x"/></Delay>')
     assert tree.tick() is R
     assert tree.tick() is S
 

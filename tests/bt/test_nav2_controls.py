@@ -75,7 +75,7 @@ RECOVERY = (
 
 
 def _recovery(retries: int):  # type: ignore[no-untyped-def]
-    tree, clock = build(RECOVERY.replace("{n}", str(retries)))
+    tree, _clock = build(RECOVERY.replace("{n}", str(retries)))
     return tree, leaf(tree, "a"), leaf(tree, "b")
 
 

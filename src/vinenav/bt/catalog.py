@@ -21,7 +21,6 @@ from vinenav.bt.controls import (
     Sequence,
     SequenceWithMemory,
 )
-from vinenav.bt.errors import TreeError
 from vinenav.bt.decorators import (
     ForceFailure,
     ForceSuccess,
@@ -30,6 +29,7 @@ from vinenav.bt.decorators import (
     Repeat,
     RetryUntilSuccessful,
 )
+from vinenav.bt.errors import TreeError
 from vinenav.bt.leaves import AlwaysFailure, AlwaysSuccess, SetBlackboard
 from vinenav.bt.nav2_controls import PipelineSequence, RecoveryNode, RoundRobin
 from vinenav.bt.node import BtNode

@@ -136,3 +136,11 @@ def test_footprint_prefilter_matches_exhaustive_check() -> None:
         np.testing.assert_array_equal(np.sort(idx), every)
         touched += len(every) > 0
     assert touched > 100
+
+
+def test_start_pose_on_a_vine_is_refused() -> None:
+    # thesis world: canopy band inner edge 1.15 m from the centre line, robot half width 0.215
+    with pytest.raises(SimError, match="start pose"):
+        make_rig(make_world(vineyard={"canopy_density": 1.0}, start={"lateral_offset_m": -1.0}))
+    rig = make_rig(make_world(vineyard={"canopy_density": 1.0}, start={"lateral_offset_m": -0.9}))
+    assert rig.sim.collisions == []

@@ -10,7 +10,7 @@ from vinenav.sim.config import (
     resolve_sim_config,
 )
 from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
-from vinenav.sim.lidar import beam_angles, cast_ranges
+from vinenav.sim.lidar import LidarCaster, beam_angles, cast_ranges
 from vinenav.sim.simulator import Simulator, TfMode
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "DisturbanceWindow",
     "GnssConfig",
     "ImuConfig",
+    "LidarCaster",
     "LidarConfig",
     "OdometryConfig",
     "RobotConfig",

@@ -14,6 +14,9 @@ Binned by angle: a circle seen at bearing ``φ`` and distance ``ρ`` can only sh
 the beams whose angle lies within ``asin(r/ρ)`` of ``φ``. ``searchsorted`` finds that
 contiguous block of beams for every circle at once, and only those (circle, beam)
 pairs are tested — a few thousand instead of beams × circles — fully vectorised.
+(Occlusion culling — skipping far circles whose beams already hold closer returns —
+was measured: it removes a third of the pairs but costs more than it saves at the
+thesis world's ~4,000 pairs per scan, so it is not done.)
 """
 
 from __future__ import annotations
@@ -28,67 +31,119 @@ from vinenav.core.geometry import FloatArray, Pose2D
 _PAD_RAD = 1e-9
 
 
+class LidarCaster:
+    """The fast caster for one fixed set of beam angles (sorted, rad, laser frame).
+
+    The beams' unit vectors are computed once; circle offsets are rotated into the
+    laser frame per scan. Evenly spaced beams are binned by arithmetic (one beam of
+    slack on each side), others with ``searchsorted``.
+    """
+
+    def __init__(self, angles: FloatArray) -> None:
+        self.angles = np.asarray(angles, dtype=np.float64).copy()
+        if self.angles.ndim != 1 or np.any(np.diff(self.angles) <= 0.0):
+            raise ValueError("beam angles must be a strictly increasing 1-D array")
+        self.angles.setflags(write=False)
+        self._cos = np.cos(self.angles)
+        self._sin = np.sin(self.angles)
+        n = len(self.angles)
+        self._mid = 0.5 * (float(self.angles[0]) + float(self.angles[-1])) if n else 0.0
+        self._uniform = False
+        self._a0 = float(self.angles[0]) if n else 0.0
+        self._inc = 1.0
+        if n >= 2:
+            steps = np.diff(self.angles)
+            inc = float(steps.mean())
+            if float(np.max(np.abs(steps - inc))) <= 1e-9 * max(1.0, abs(inc)):
+                self._uniform = True
+                self._inc = inc
+
+    def cast(self, circles: FloatArray, pose: Pose2D, max_range_m: float) -> FloatArray:
+        """Exact ranges (m) from laser ``pose`` against ``circles`` (N, 3); ``inf`` = no return."""
+        n_beams = len(self.angles)
+        ranges = np.full(n_beams, np.inf)
+        if n_beams == 0 or len(circles) == 0:
+            return ranges
+        wx = circles[:, 0] - pose.x_m
+        wy = circles[:, 1] - pose.y_m
+        r = circles[:, 2]
+        d2 = wx * wx + wy * wy
+        c = d2 - r * r
+        dist = np.sqrt(d2)
+        near = (c > 0.0) & (dist - r < max_range_m)
+        if not np.any(near):
+            return ranges
+        wx, wy, c, dist, r = wx[near], wy[near], c[near], dist[near], r[near]
+        cy, sy = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        dx = cy * wx + sy * wy
+        dy = -sy * wx + cy * wy
+
+        mid = self._mid
+        bearing = np.arctan2(dy, dx)
+        bearing = np.mod(bearing - mid + math.pi, 2.0 * math.pi) - math.pi + mid
+        half = np.arcsin(r / dist) + _PAD_RAD
+        lo_ang = bearing - half
+        hi_ang = bearing + half
+        owner = np.arange(len(dx))
+        wrap_lo = lo_ang < mid - math.pi
+        wrap_hi = hi_ang > mid + math.pi
+        if np.any(wrap_lo) or np.any(wrap_hi):
+            two_pi = 2.0 * math.pi
+            lo_ang = np.concatenate([lo_ang, lo_ang[wrap_lo] + two_pi, lo_ang[wrap_hi] - two_pi])
+            hi_ang = np.concatenate([hi_ang, hi_ang[wrap_lo] + two_pi, hi_ang[wrap_hi] - two_pi])
+            owner = np.concatenate([owner, owner[wrap_lo], owner[wrap_hi]])
+        if self._uniform:
+            first = np.floor((lo_ang - self._a0) / self._inc).astype(np.int64)
+            last = np.ceil((hi_ang - self._a0) / self._inc).astype(np.int64) + 1
+            np.clip(first, 0, n_beams, out=first)
+            np.clip(last, 0, n_beams, out=last)
+        else:
+            first = np.searchsorted(self.angles, lo_ang, side="left")
+            last = np.searchsorted(self.angles, hi_ang, side="right")
+        counts = last - first
+        keep = counts > 0
+        first, last, owner = first[keep], last[keep], owner[keep]
+        if len(owner) == 0:
+            return ranges
+        self._hit_blocks(ranges, first, last, owner, dx, dy, c)
+        ranges[ranges > max_range_m] = np.inf
+        return ranges
+
+    def _hit_blocks(
+        self,
+        ranges: FloatArray,
+        first: np.ndarray,
+        last: np.ndarray,
+        owner: np.ndarray,
+        dx: FloatArray,
+        dy: FloatArray,
+        c: FloatArray,
+    ) -> None:
+        """Test every (circle, beam) pair of the blocks [first, last) and keep the minima."""
+        counts = last - first
+        total = int(counts.sum())
+        if total == 0:
+            return
+        starts = np.cumsum(counts) - counts
+        pair_owner = np.repeat(owner, counts)
+        beam = np.arange(total) - np.repeat(starts - first, counts)
+        b = dx[pair_owner] * self._cos[beam] + dy[pair_owner] * self._sin[beam]
+        disc = b * b - c[pair_owner]
+        hit = (disc >= 0.0) & (b > 0.0)
+        t = b[hit] - np.sqrt(disc[hit])
+        np.minimum.at(ranges, beam[hit], t)
+
+
 def cast_ranges(
     circles: FloatArray, pose: Pose2D, angles: FloatArray, max_range_m: float
 ) -> FloatArray:
     """Exact ranges (m) of beams at ``angles`` (sorted, rad, laser frame) from laser ``pose``.
 
     ``circles`` is (N, 3): x_m, y_m, radius_m in the frame ``pose`` is expressed in.
-    Returns one range per angle, ``inf`` for no return within ``max_range_m``.
+    Returns one range per angle, ``inf`` for no return within ``max_range_m``. Casting
+    many scans with the same angles? Keep a :class:`LidarCaster`.
     """
-    angles = np.asarray(angles, dtype=np.float64)
-    n_beams = len(angles)
-    ranges = np.full(n_beams, np.inf)
-    if n_beams == 0 or len(circles) == 0:
-        return ranges
-    dx = circles[:, 0] - pose.x_m
-    dy = circles[:, 1] - pose.y_m
-    r = circles[:, 2]
-    d2 = dx * dx + dy * dy
-    c = d2 - r * r
-    dist = np.sqrt(d2)
-    near = (c > 0.0) & (dist - r < max_range_m)
-    idx = np.flatnonzero(near)
-    if len(idx) == 0:
-        return ranges
-    dx, dy, c, dist, r = dx[idx], dy[idx], c[idx], dist[idx], r[idx]
-
-    mid = 0.5 * (float(angles[0]) + float(angles[-1]))
-    bearing = np.arctan2(dy, dx) - pose.yaw_rad
-    bearing = np.mod(bearing - mid + math.pi, 2.0 * math.pi) - math.pi + mid
-    half = np.arcsin(r / dist) + _PAD_RAD
-    lo_ang = bearing - half
-    hi_ang = bearing + half
-    owner = np.arange(len(idx))
-    wrap_lo = lo_ang < mid - math.pi
-    wrap_hi = hi_ang > mid + math.pi
-    if np.any(wrap_lo) or np.any(wrap_hi):
-        two_pi = 2.0 * math.pi
-        lo_ang = np.concatenate([lo_ang, lo_ang[wrap_lo] + two_pi, lo_ang[wrap_hi] - two_pi])
-        hi_ang = np.concatenate([hi_ang, hi_ang[wrap_lo] + two_pi, hi_ang[wrap_hi] - two_pi])
-        owner = np.concatenate([owner, owner[wrap_lo], owner[wrap_hi]])
-    first = np.searchsorted(angles, lo_ang, side="left")
-    last = np.searchsorted(angles, hi_ang, side="right")
-    counts = last - first
-    keep = counts > 0
-    first, counts, owner = first[keep], counts[keep], owner[keep]
-    total = int(counts.sum())
-    if total == 0:
-        return ranges
-
-    starts = np.cumsum(counts) - counts
-    pair_owner = np.repeat(owner, counts)
-    beam = np.arange(total) - np.repeat(starts - first, counts)
-    world_angle = angles + pose.yaw_rad
-    ux = np.cos(world_angle)
-    uy = np.sin(world_angle)
-    b = dx[pair_owner] * ux[beam] + dy[pair_owner] * uy[beam]
-    disc = b * b - c[pair_owner]
-    hit = (disc >= 0.0) & (b > 0.0)
-    t = b[hit] - np.sqrt(disc[hit])
-    np.minimum.at(ranges, beam[hit], t)
-    ranges[ranges > max_range_m] = np.inf
-    return ranges
+    return LidarCaster(angles).cast(np.asarray(circles, dtype=np.float64), pose, max_range_m)
 
 
 def beam_angles(fov_rad: float, n_beams: int) -> FloatArray:

@@ -42,7 +42,7 @@ from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
 from vinenav.sim.gnss import GnssModel
 from vinenav.sim.imu import ImuModel
 from vinenav.sim.kinematics import integrate_arc, step_velocity
-from vinenav.sim.lidar import beam_angles, cast_ranges
+from vinenav.sim.lidar import LidarCaster, beam_angles
 from vinenav.sim.odometry import WheelOdometry
 from vinenav.world.model import World
 
@@ -97,6 +97,7 @@ class Simulator:
             lidar.mount_x_m, lidar.mount_y_m, math.radians(lidar.mount_yaw_deg)
         )
         self.beam_angles_rad = beam_angles(lidar.fov_rad, lidar.n_beams)
+        self._caster = LidarCaster(self.beam_angles_rad)
         self._footprint = FootprintChecker(
             world.circles, cfg.robot.footprint_length_m, cfg.robot.footprint_width_m
         )
@@ -107,6 +108,14 @@ class Simulator:
         self._last_imu_s: float | None = None
         self._accel = (0.0, 0.0)
         self._in_contact = False
+        touching, _clearance = self._footprint.contacts(self.ground_truth)
+        if len(touching):
+            pose = self.ground_truth
+            raise SimError(
+                f"world {world.name!r}: the start pose ({pose.x_m:.3f}, {pose.y_m:.3f}) puts the"
+                f" footprint on circle {int(touching[0])}; reduce start.lateral_offset_m or widen"
+                " the rows"
+            )
         bus.subscribe("/cmd_vel", self._on_cmd_vel)
 
     # ------------------------------------------------------------------ wiring
@@ -215,17 +224,15 @@ class Simulator:
     def true_scan_ranges(self) -> np.ndarray:
         """Noise-free ranges (m) from the true laser pose (evaluation and tests)."""
         laser = self.ground_truth.compose(self.laser_mount)
-        return cast_ranges(
-            self.world.circles, laser, self.beam_angles_rad, self.config.lidar.range_max_m
-        )
+        return self._caster.cast(self.world.circles, laser, self.config.lidar.range_max_m)
 
     def publish_scan(self, now_s: float) -> None:
         """Publish /scan in ``laser``: +inf no return, −inf closer than range_min (REP 117)."""
         cfg = self.config.lidar
         ranges = self.true_scan_ranges()
-        noise = self._lidar_rng.standard_normal(len(ranges)) * cfg.noise_std_m
-        hit = np.isfinite(ranges)
-        ranges[hit] = ranges[hit] + noise[hit]
+        noise = self._lidar_rng.standard_normal(len(ranges))
+        noise *= cfg.noise_std_m
+        ranges += noise  # inf (no return) stays inf
         ranges[ranges > cfg.range_max_m] = np.inf
         ranges[ranges < cfg.range_min_m] = -np.inf
         angles = self.beam_angles_rad

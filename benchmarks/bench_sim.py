@@ -1,0 +1,52 @@
+"""Simulator speed (issue 2): one LiDAR scan, and 60 s of sim time with every sensor."""
+
+from __future__ import annotations
+
+import time
+
+from benchmarks.timing import median_s, report
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.executor import Executor
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Twist
+from vinenav.core.tf import TfBuffer
+from vinenav.sim import LidarCaster, SimConfig, Simulator, beam_angles
+from vinenav.world import load_world
+
+
+def _sixty_seconds() -> float:
+    world = load_world(None)
+    bus, tf, clock = Bus(), TfBuffer(), Clock()
+    executor = Executor(clock)
+    sim = Simulator(world, bus, tf, clock, config=SimConfig(), seed=0)
+    sim.attach(executor)
+    cmd = Twist(0.3, 0.0)
+    executor.add_task("bench.cmd", 20.0, lambda _t: bus.publish("/cmd_vel", cmd), priority=40)
+    t0 = time.perf_counter()
+    executor.run_until(60.0)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    """Print the median scan time and the wall time of 60 s of simulation."""
+    world = load_world(None)
+    cfg = SimConfig().lidar
+    angles = beam_angles(cfg.fov_rad, cfg.n_beams)
+    pose = Pose2D(10.12, 0.0, 0.0)
+    caster = LidarCaster(angles)
+    scan_s = median_s(lambda: caster.cast(world.circles, pose, cfg.range_max_m), repeat=500)
+    report(
+        f"lidar: one {cfg.n_beams}-beam scan, thesis world ({len(world.circles)} circles)",
+        scan_s * 1e3,
+        "ms",
+        "<= 0.5 ms median",
+    )
+    runs = sorted(_sixty_seconds() for _ in range(5))
+    report(
+        "sim: 60 s sim time (physics 50 Hz, LiDAR 10 Hz, IMU, odom, GNSS)",
+        runs[len(runs) // 2],
+        "s",
+        "<= 0.3 s wall median of 5",
+    )
+    print(f"{'sim: real-time factor':<55} {60.0 / runs[len(runs) // 2]:>10.0f} x")

@@ -1,0 +1,79 @@
+"""The trajectory over the world drawing (like Fig. 4.9 / 4.19): true path by mode,
+estimated path, end-of-row detections and collisions.
+
+Drawing only: the figure is built from a :class:`RunRecord` after the run (never in
+the simulation loop), with matplotlib's Agg backend.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vinenav.mission.record import RunRecord
+from vinenav.world import World
+from vinenav.world.figure import draw_world
+
+_MODE_COLOURS = {"inrow": "#1f4fd1", "endrow": "#e07b00"}
+
+
+def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
+    """Draw ``world`` and the run of ``record`` on the axes ``ax`` (map, m)."""
+    draw_world(ax, world)
+    xy = record.true_pose[:, :2]
+    modes = record.mode
+    if len(xy) > 1:
+        change = np.flatnonzero(modes[1:] != modes[:-1]) + 1
+        bounds = np.concatenate([[0], change, [len(xy)]])
+        seen: set[str] = set()
+        for a, b in itertools.pairwise(bounds):
+            mode = str(modes[a])
+            seg = xy[a : min(b + 1, len(xy))]
+            label = f"true ({mode})" if mode not in seen else None
+            seen.add(mode)
+            ax.plot(seg[:, 0], seg[:, 1], color=_MODE_COLOURS.get(mode, "k"), lw=1.6, label=label)
+    est = record.est_pose[:, :2]
+    ok = np.isfinite(est).all(axis=1)
+    if np.any(ok):
+        ax.plot(est[ok, 0], est[ok, 1], color="#7a7a7a", lw=0.8, ls=":", label="estimated (map)")
+    if record.endrow_detections:
+        d = np.array([[e.x_m, e.y_m] for e in record.endrow_detections])
+        ax.scatter(
+            d[:, 0], d[:, 1], marker="x", s=60, color="#c0392b", zorder=5, label="end of row"
+        )
+    if record.collisions:
+        c = np.array([[e.x_m, e.y_m] for e in record.collisions])
+        ax.scatter(
+            c[:, 0], c[:, 1], marker="*", s=120, color="#000000", zorder=6, label="collision"
+        )
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, map)")
+    ax.set_ylabel("y (m, map)")
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
+
+
+def save_trajectory_figure(
+    record: RunRecord, world: World, path: str | Path, *, title: str | None = None, dpi: int = 110
+) -> Path:
+    """Write the trajectory figure of one run to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    xmin, ymin, xmax, ymax = world.bounds()
+    width = max(4.0, min(14.0, (xmax - xmin) / 3.0))
+    height = max(3.0, min(10.0, width * (ymax - ymin) / max(xmax - xmin, 1e-6) + 1.0))
+    fig, ax = plt.subplots(figsize=(width, height))
+    try:
+        draw_trajectory(ax, record, world)
+        ax.set_title(title or f"{record.algorithm} · {record.scenario} · seed {record.seed}")
+        fig.tight_layout()
+        out = Path(path)
+        fig.savefig(out, dpi=dpi)
+    finally:
+        plt.close(fig)
+    return out

@@ -1,0 +1,337 @@
+"""The mission runner: world + simulator + stack + main BT on one deterministic executor.
+
+::
+
+    priority  0  sim physics (50 Hz)          10  sim sensors
+             20  localization (EKF, 50 Hz)    40  navigation server (NavBT + controller)
+             50  main BT (10 Hz, §4.2.2)      90  probe: truth, estimate, mode, row lines
+
+The mission ends when the main BT's end-of-mission condition fires (``/end_of_mission``
+true), at the first collision, or when the sim-time budget runs out; the main tree
+is then halted (which cancels the navigation goal) and a zero ``/cmd_vel`` stops the
+robot. ``map → odom`` is the map EKF's for the baseline (GNSS fused) and a static
+identity for position agnostic. Ground truth is read only by the probe, for the
+:class:`RunRecord`; the stack sees only the bus and TF.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vinenav.behaviors import END_OF_MISSION_TOPIC, main_tree_path
+from vinenav.behaviors.waypoints import GnssWaypoint, WaypointList
+from vinenav.bt.context import BtContext
+from vinenav.bt.errors import TreeError
+from vinenav.bt.loader import load_tree
+from vinenav.bt.node import Status
+from vinenav.bt.tree import BtTree
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.executor import Executor
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Bool, RowLines, String, Twist
+from vinenav.core.tf import TfBuffer, TfError
+from vinenav.io.config import load_config
+from vinenav.io.recorder import Recorder
+from vinenav.localization import Localization
+from vinenav.mission.nodes import mission_registry
+from vinenav.mission.record import (
+    CollisionRecord,
+    EndedBy,
+    EndRowDetection,
+    RowLineSamples,
+    RunRecord,
+)
+from vinenav.mission.scenarios import TeleopWindow, start_config, teleop_plan
+from vinenav.mission.spec import MissionError, MissionSpec
+from vinenav.navigation import Navigator, NavigatorConfig
+from vinenav.sim import DisturbanceWindow, Simulator
+from vinenav.world import World, WorldConfig
+
+NAV_FRAME = {"gnss": "map", "lidar": "local"}
+MODE_TOPIC = "/navigation_mode"
+_CHECK_PERIOD_S = 0.5
+
+
+@dataclass(frozen=True, slots=True)
+class Progress:
+    """What the live display shows: sim time, row (of the mission), mode, rows done."""
+
+    t_s: float
+    row: int
+    mode: str
+    row_ends: int
+    rows_target: int
+
+
+ProgressCallback = Callable[[Progress], None]
+
+
+@dataclass(frozen=True, slots=True)
+class MissionResult:
+    """A finished run: its record, the (true) world it ran in and its spec."""
+
+    spec: MissionSpec
+    world: World
+    record: RunRecord
+
+
+@dataclass
+class _Probe:
+    """Collects the RunRecord arrays at the probe rate."""
+
+    t: list[float] = field(default_factory=list)
+    truth: list[tuple[float, float, float]] = field(default_factory=list)
+    est: list[tuple[float, float, float]] = field(default_factory=list)
+    mode: list[str] = field(default_factory=list)
+    detections: list[EndRowDetection] = field(default_factory=list)
+    line_t: list[float] = field(default_factory=list)
+    line_left: list[tuple[float, float]] = field(default_factory=list)
+    line_right: list[tuple[float, float]] = field(default_factory=list)
+    line_nav: list[tuple[float, float, float]] = field(default_factory=list)
+    last_line_stamp_s: float | None = None
+    was_inrow: bool = True
+
+
+def load_mission_world(spec: MissionSpec) -> World:
+    """The world of ``spec`` with the scenario's start applied; bad files raise."""
+    cfg = WorldConfig() if spec.world_file is None else load_config(WorldConfig, spec.world_file)
+    cfg = start_config(cfg, spec.scenario, offset_m=spec.misaligned_offset_m)
+    return World.from_config(cfg)
+
+
+def _navigator_config(spec: MissionSpec) -> NavigatorConfig:
+    cfg = NavigatorConfig()
+    if spec.speed_mps is None:
+        return cfg
+    controller = cfg.controller.model_copy(update={"desired_linear_vel": spec.speed_mps})
+    return cfg.model_copy(update={"controller": controller})
+
+
+def _waypoints(world: World) -> WaypointList:
+    return WaypointList(
+        tuple(
+            GnssWaypoint(w.row, w.kind, w.point.latitude_deg, w.point.longitude_deg)
+            for w in world.mission_waypoints()
+        )
+    )
+
+
+def _load_tree(spec: MissionSpec) -> BtTree:
+    source = spec.tree_file or main_tree_path(spec.algorithm)
+    return load_tree(source, mission_registry())
+
+
+def _initial_blackboard(tree: BtTree, rows: int) -> None:
+    bb = tree.blackboard
+    for key, value in (
+        ("rows", rows),
+        ("row_ends", 0),
+        ("inrow", True),
+        ("clustering", True),
+        ("settling", True),
+        ("first_tf", True),
+        ("gps_check", True),
+        ("goal_reached", False),
+    ):
+        bb.set(key, value)
+
+
+def _pose_tuple(p: Pose2D) -> tuple[float, float, float]:
+    return (p.x_m, p.y_m, p.yaw_rad)
+
+
+class _Mission:
+    """One run's wiring and loop (one object per :func:`run_mission` call)."""
+
+    def __init__(self, spec: MissionSpec, world: World) -> None:
+        self.spec = spec
+        self.world = world
+        n_rows = len(world.rows)
+        self.rows = spec.rows if spec.rows is not None else n_rows
+        if self.rows > n_rows:
+            raise MissionError(f"--rows {self.rows}: the world {world.name!r} has {n_rows} rows")
+        self.clock = Clock()
+        self.bus = Bus()
+        self.tf = TfBuffer()
+        self.executor = Executor(self.clock)
+        self.sim = Simulator(world, self.bus, self.tf, self.clock, seed=spec.seed)
+        use_gnss = spec.algorithm == "gnss"
+        self.localization = Localization(
+            self.bus, self.tf, self.clock, use_gnss=use_gnss, origin=world.origin
+        )
+        if not use_gnss:
+            self.tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
+        self.navigator = Navigator(
+            self.bus, self.tf, self.clock, _navigator_config(spec), global_frame="map"
+        )
+        try:
+            self.tree = _load_tree(spec)
+        except TreeError as err:
+            raise MissionError(str(err)) from err
+        _initial_blackboard(self.tree, self.rows)
+        self.nav_frame = NAV_FRAME[spec.algorithm]
+        self.probe = _Probe()
+        self.ended_by: EndedBy | None = None
+        self.error: str | None = None
+        self.teleop: tuple[TeleopWindow, ...] = ()
+        self._phase = 0
+        self._phase_start_s = 0.0
+        self._windows: list[DisturbanceWindow] = []
+        if spec.scenario == "teleop":
+            self.teleop = teleop_plan(spec.seed, 2 * self.rows - 1)
+
+    # ------------------------------------------------------------------ wiring
+    def attach(self) -> None:
+        self.sim.attach(self.executor)
+        self.localization.attach(self.executor)
+        self.navigator.attach(self.executor)
+        context = BtContext.of(
+            self.clock, self.bus, self.tf, self.navigator, _waypoints(self.world)
+        )
+        self.tree.setup(context)
+        rate = self.spec.main_bt_rate_hz
+        self.executor.add_task("mission.main_bt", rate, self._tick, priority=50)
+        self.executor.add_task("mission.probe", rate, self._observe, priority=90)
+
+    def _inrow(self) -> bool:
+        return bool(self.tree.blackboard.get("inrow", True))
+
+    def _tick(self, now_s: float) -> None:
+        if self.ended_by is not None:
+            return
+        status = self.tree.tick()
+        self.bus.publish(MODE_TOPIC, String("inrow" if self._inrow() else "endrow"))
+        end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
+        if status is Status.FAILURE and end is not None and end.data:
+            self.ended_by = EndedBy.MISSION_COMPLETE
+
+    def _observe(self, now_s: float) -> None:
+        p = self.probe
+        truth = self.sim.ground_truth
+        inrow = self._inrow()
+        try:
+            est = _pose_tuple(self.tf.lookup("map", "base_link"))
+        except TfError:
+            est = (np.nan, np.nan, np.nan)
+        p.t.append(now_s)
+        p.truth.append(_pose_tuple(truth))
+        p.est.append(est)
+        p.mode.append("inrow" if inrow else "endrow")
+        if p.was_inrow and not inrow:
+            p.detections.append(EndRowDetection(now_s, truth.x_m, truth.y_m))
+        if p.was_inrow != inrow:
+            self._phase += 1
+            self._phase_start_s = now_s
+        p.was_inrow = inrow
+        self._schedule_teleop(now_s)
+        lines = self.bus.latest("/row_lines", RowLines)
+        if inrow and lines is not None and lines.header.stamp_s != p.last_line_stamp_s:
+            p.last_line_stamp_s = lines.header.stamp_s
+            try:
+                nav = self.tf.lookup("map", lines.header.frame_id)
+            except TfError:
+                nav = None
+            if nav is not None and (lines.left is not None or lines.right is not None):
+                p.line_t.append(lines.header.stamp_s)
+                p.line_left.append(
+                    (lines.left.m, lines.left.q_m) if lines.left is not None else (np.nan, np.nan)
+                )
+                p.line_right.append(
+                    (lines.right.m, lines.right.q_m)
+                    if lines.right is not None
+                    else (np.nan, np.nan)
+                )
+                p.line_nav.append(_pose_tuple(nav))
+        if self.sim.collisions and self.ended_by is None:
+            self.ended_by = EndedBy.COLLISION
+
+    def _schedule_teleop(self, now_s: float) -> None:
+        for w in self.teleop:
+            if w.phase != self._phase:
+                continue
+            start = self._phase_start_s + w.delay_s
+            if any(abs(d.start_s - start) < 1e-9 for d in self._windows):
+                continue
+            self._windows.append(DisturbanceWindow(start, start + w.duration_s, w.twist))
+            self.sim.set_disturbances(self._windows)
+
+    # ------------------------------------------------------------------ loop
+    def run(self, progress: ProgressCallback | None) -> None:
+        timeout = self.spec.timeout_s
+        try:
+            while self.ended_by is None:
+                if self.clock.now_s >= timeout - 1e-9:
+                    self.ended_by = EndedBy.TIMEOUT
+                    break
+                self.executor.run_until(min(self.clock.now_s + _CHECK_PERIOD_S, timeout))
+                if progress is not None:
+                    progress(self._progress())
+        except Exception as err:  # the record keeps the failure; the caller reports it
+            self.ended_by = EndedBy.ERROR
+            self.error = f"{type(err).__name__}: {err}"
+        self._stop()
+
+    def _progress(self) -> Progress:
+        ends = int(self.tree.blackboard.get("row_ends", 0))
+        inrow = self._inrow()
+        row = min(self.rows, ends + 1) if inrow else min(self.rows, ends)
+        return Progress(self.clock.now_s, row, "inrow" if inrow else "endrow", ends, self.rows)
+
+    def _stop(self) -> None:
+        try:
+            self.tree.halt()
+        except Exception as err:
+            if self.error is None:
+                self.error = f"halt: {type(err).__name__}: {err}"
+        self.bus.publish("/cmd_vel", Twist())
+        self.sim.stopped = True
+
+    def record(self) -> RunRecord:
+        p = self.probe
+        n = len(p.t)
+        k = len(p.line_t)
+        return RunRecord(
+            algorithm=self.spec.algorithm,
+            scenario=self.spec.scenario,
+            world=self.world.name,
+            seed=self.spec.seed,
+            rows_target=self.rows,
+            t_s=np.asarray(p.t, dtype=np.float64),
+            true_pose=np.asarray(p.truth, dtype=np.float64).reshape(n, 3),
+            est_pose=np.asarray(p.est, dtype=np.float64).reshape(n, 3),
+            mode=np.asarray(p.mode, dtype=np.str_).reshape(n),
+            endrow_detections=tuple(p.detections),
+            row_lines=RowLineSamples(
+                np.asarray(p.line_t, dtype=np.float64),
+                np.asarray(p.line_left, dtype=np.float64).reshape(k, 2),
+                np.asarray(p.line_right, dtype=np.float64).reshape(k, 2),
+                np.asarray(p.line_nav, dtype=np.float64).reshape(k, 3),
+            ),
+            collisions=tuple(CollisionRecord(c.t_s, c.x_m, c.y_m) for c in self.sim.collisions),
+            ended_by=self.ended_by or EndedBy.ERROR,
+            error=self.error,
+        )
+
+
+def run_mission(spec: MissionSpec, *, progress: ProgressCallback | None = None) -> MissionResult:
+    """Run one mission to its end; see the module docstring.
+
+    Raises :class:`MissionError` (or a ``ConfigError``/``TreeError``) for bad input
+    before the run starts; failures during the run are in the record (``ended_by``).
+    """
+    world = load_mission_world(spec)
+    mission = _Mission(spec, world)
+    recorder = None
+    if spec.record_dir is not None:
+        recorder = Recorder(mission.bus, mission.tf, mission.clock, spec.record_dir)
+    try:
+        mission.attach()
+        mission.run(progress)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    return MissionResult(spec, world, mission.record())

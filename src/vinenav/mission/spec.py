@@ -1,0 +1,62 @@
+"""``MissionSpec``: what one run is (algorithm, scenario, world, seed, rows, speed, tree).
+
+A run is one mission in one world with one seed (DESIGN.md §3). Defaults follow the
+thesis' experiments (§4.2.2): three rows of the thesis world, the main BT at 10 Hz,
+a sim-time budget of 600 s.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from vinenav.core.errors import VinenavError
+from vinenav.io.config import ConfigModel
+
+Algorithm = Literal["gnss", "lidar"]
+Scenario = Literal["standard", "misaligned", "teleop"]
+
+ALGORITHMS: tuple[str, ...] = ("gnss", "lidar")
+SCENARIOS: tuple[str, ...] = ("standard", "misaligned", "teleop")
+
+
+class MissionError(VinenavError):
+    """A mission that cannot be set up (bad rows, unreadable tree or world)."""
+
+
+class MissionSpec(ConfigModel):
+    """One run of the thesis mission."""
+
+    algorithm: Algorithm = Field(
+        "lidar", description="gnss = baseline (§3.3), lidar = position agnostic (§3.4)"
+    )
+    scenario: Scenario = Field(
+        "standard", description="standard | misaligned (−1 m) | teleop (§4.2.3–4.2.4)"
+    )
+    world_file: str | None = Field(
+        None, description="world YAML file; None = the built-in thesis world (§4.2.2)"
+    )
+    seed: int = Field(0, ge=0, le=2**31 - 1, description="simulator and scenario seed")
+    rows: int | None = Field(
+        None, ge=1, le=1000, description="rows to cover; None = every row of the world (§4.2.2)"
+    )
+    speed_mps: float | None = Field(
+        None, gt=0.0, le=2.0, description="m/s, RPP desired speed; None = the navigator default"
+    )
+    tree_file: str | None = Field(
+        None, description="main BT XML; None = the packaged main_<algorithm>.xml"
+    )
+    timeout_s: float = Field(600.0, gt=0.0, le=86_400.0, description="s of sim time, budget")
+    main_bt_rate_hz: float = Field(10.0, gt=0.0, le=100.0, description="Hz, main BT (§4.2.2)")
+    misaligned_offset_m: float = Field(
+        -1.0, ge=-1.5, le=1.5, description="m, lateral start offset of `misaligned` (§4.2.3)"
+    )
+    record_dir: str | None = Field(
+        None, description="write a rosbag2 (MCAP) recording of the run to this directory"
+    )
+
+    @property
+    def label(self) -> str:
+        """``<algorithm>-<scenario>-<seed>``, the default output directory name."""
+        return f"{self.algorithm}-{self.scenario}-{self.seed}"

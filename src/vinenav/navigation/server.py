@@ -1,0 +1,291 @@
+"""The NavigateThroughPoses server: goals in, NavBT ticks, ``/cmd_vel`` out (§3.2.3).
+
+The thesis' ``Nav2ClientAction`` sends the goals together with the XML of its
+NavBT; :meth:`Navigator.navigate_through_poses` takes both. Goals may be in any
+frame: they are transformed into the global frame when received. A request while
+another is active preempts it, as Nav2's bt_navigator does: with the same tree
+the running tree keeps going and sees the new ``goals`` on its blackboard
+(``GoalUpdated`` notices), with another tree the old one is halted; either way
+the old handle ends CANCELED with the message ``preempted``.
+
+Executor tasks (docs/architecture.md): ``navigation.costmaps`` (priority 30)
+folds each new scan into the local costmap and, at the global costmap's
+``update_frequency_hz``, into the global one; ``navigation.server`` (priority 40,
+``controller_frequency``) ticks the NavBT, publishes feedback and ends the goal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path as FsPath
+
+import numpy as np
+
+from vinenav.bt import BtContext, BtTree, Status, TreeError, default_registry, load_tree
+from vinenav.bt.registry import NodeRegistry
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.executor import Executor
+from vinenav.core.messages import Header, LaserScan, PointCloud2, PoseStamped
+from vinenav.core.tf import TfBuffer, TfError
+from vinenav.navigation.bt_nodes import register_nodes
+from vinenav.navigation.config import NavigatorConfig
+from vinenav.navigation.errors import NavigatorRequestError
+from vinenav.navigation.layered_costmap import LayeredCostmap
+from vinenav.navigation.services import NavigationCore
+
+#: The packaged default NavBT (§3.2.3, Fig. 3.5).
+DEFAULT_NAV_TREE = FsPath(__file__).parent / "trees" / "nav_through_poses.xml"
+
+
+class GoalStatus(Enum):
+    """State of one NavigateThroughPoses goal (action_msgs/GoalStatus)."""
+
+    ACTIVE = "active"
+    """The NavBT is running for this goal."""
+    SUCCEEDED = "succeeded"
+    """The NavBT returned SUCCESS: the last pose was reached."""
+    ABORTED = "aborted"
+    """The NavBT returned FAILURE; ``result`` holds the error code."""
+    CANCELED = "canceled"
+    """Canceled by the client or preempted by a newer request."""
+
+
+@dataclass(frozen=True, slots=True)
+class NavigationFeedback:
+    """nav2_msgs/NavigateThroughPoses feedback."""
+
+    distance_remaining_m: float = 0.0
+    poses_remaining: int = 0
+    number_of_recoveries: int = 0
+    estimated_time_remaining_s: float = 0.0
+    navigation_time_s: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class NavigationResult:
+    """The action result: 0 on success, else the failing server's code, and a message."""
+
+    error_code: int
+    error_msg: str
+
+
+class GoalHandle:
+    """Client view of one request: status, feedback, result, cancel."""
+
+    def __init__(self, navigator: Navigator, goals: list[PoseStamped], start_s: float) -> None:
+        self._navigator = navigator
+        self.goals = goals
+        self.start_s = start_s
+        self.status = GoalStatus.ACTIVE
+        self.feedback = NavigationFeedback(poses_remaining=len(goals))
+        self.result: NavigationResult | None = None
+
+    @property
+    def done(self) -> bool:
+        """True once the goal is no longer ACTIVE."""
+        return self.status is not GoalStatus.ACTIVE
+
+    def cancel(self) -> None:
+        """Cancel the goal: the NavBT is halted and the robot stopped."""
+        self._navigator._cancel(self, "canceled by the client")
+
+    def _finish(self, status: GoalStatus, code: int, message: str) -> None:
+        self.status = status
+        self.result = NavigationResult(code, message)
+
+
+class Navigator:
+    """Nav2's bt_navigator, planner, controller and behavior servers in one object."""
+
+    def __init__(
+        self,
+        bus: Bus,
+        tf: TfBuffer,
+        clock: Clock,
+        config: NavigatorConfig | None = None,
+        *,
+        global_frame: str = "map",
+    ) -> None:
+        self.bus = bus
+        self.tf = tf
+        self.clock = clock
+        self.config = config or NavigatorConfig()
+        self.global_frame = global_frame
+        self.core = NavigationCore(bus, tf, clock, self.config, global_frame=global_frame)
+        self.registry: NodeRegistry = default_registry()
+        register_nodes(self.registry)
+        self.tree: BtTree | None = None
+        self._tree_source: str | None = None
+        self._handle: GoalHandle | None = None
+        self._pending_scan: LaserScan | None = None
+        self._latest_scan: LaserScan | None = None
+        self._pending_cloud: PointCloud2 | None = None
+        self._last_global_update_s = -math.inf
+        bus.subscribe(self.config.local_costmap.obstacle_layer.topic, self._on_scan)
+        bus.subscribe(self.config.local_costmap.point_cloud_layer.topic, self._on_cloud)
+
+    # -- wiring ----------------------------------------------------------------------------
+    def attach(self, executor: Executor) -> None:
+        """Register the costmap task (priority 30) and the server task (priority 40)."""
+        rate = self.config.controller_frequency
+        executor.add_task("navigation.costmaps", rate, self.update_costmaps, priority=30)
+        executor.add_task("navigation.server", rate, self.spin_once, priority=40)
+
+    def _on_scan(self, scan: LaserScan) -> None:
+        self._pending_scan = scan
+        self._latest_scan = scan
+
+    def _on_cloud(self, cloud: PointCloud2) -> None:
+        self._pending_cloud = cloud
+
+    # -- costmaps ----------------------------------------------------------------------------
+    def update_costmaps(self, now_s: float) -> None:
+        """Fold the newest scan and wall cloud into the costmaps."""
+        core = self.core
+        if self._pending_cloud is not None:
+            core.update_cloud(self._pending_cloud)
+            self._pending_cloud = None
+        local = core.local_costmap
+        robot_local = core.robot_pose(local.frame)
+        scan = self._pending_scan
+        if robot_local is not None:
+            if local.config.rolling_window:
+                local.update_origin(robot_local.x_m, robot_local.y_m)
+            if scan is not None:
+                self._fold_scan(local, scan)
+            local.update_costs()
+        self._pending_scan = None
+        period = 1.0 / core.global_costmap.config.update_frequency_hz
+        if now_s - self._last_global_update_s >= period - 1e-9:
+            self._last_global_update_s = now_s
+            if self._latest_scan is not None:
+                self._fold_scan(core.global_costmap, self._latest_scan)
+            core.global_costmap.update_costs()
+
+    def _fold_scan(self, layered: LayeredCostmap, scan: LaserScan) -> None:
+        try:
+            T = self.tf.lookup(layered.frame, scan.header.frame_id)
+        except TfError:
+            return
+        layered.update_scan(scan, T)
+
+    # -- action server -------------------------------------------------------------------------
+    @property
+    def active_goal(self) -> GoalHandle | None:
+        """The ACTIVE goal, if any."""
+        return self._handle
+
+    def navigate_through_poses(
+        self, poses: list[PoseStamped], behavior_tree: str | None = None
+    ) -> GoalHandle:
+        """Start navigating through ``poses`` in order with the NavBT ``behavior_tree``.
+
+        ``behavior_tree``: XML text or a file path; None or "" = the default NavBT.
+        Raises NavigatorRequestError for an empty request, a pose TF cannot place in
+        the global frame, or a tree that does not load.
+        """
+        if not poses:
+            raise NavigatorRequestError("NavigateThroughPoses needs at least one pose")
+        goals = [self._to_global(p) for p in poses]
+        source = self._resolve_tree(behavior_tree)
+        now_s = self.clock.now_s
+        old = self._handle
+        if old is not None and self.tree is not None and source == self._tree_source:
+            old._finish(GoalStatus.CANCELED, 0, "preempted")
+        else:
+            if old is not None:
+                self._cancel(old, "preempted")
+            self.tree = self._load(source)
+            self._tree_source = source
+        handle = GoalHandle(self, goals, now_s)
+        self._handle = handle
+        tree = self.tree
+        if tree is None:  # pragma: no cover - both branches above set it
+            raise NavigatorRequestError("no NavBT loaded")
+        tree.blackboard.set("goals", list(goals))
+        core = self.core
+        core.number_of_recoveries = 0
+        core.last_error = (0, "")
+        core.reset_pose_window()
+        return handle
+
+    def _resolve_tree(self, behavior_tree: str | None) -> str:
+        if behavior_tree is None or behavior_tree == "":
+            default = self.config.default_nav_through_poses_bt_xml or str(DEFAULT_NAV_TREE)
+            return default
+        return behavior_tree
+
+    def _load(self, source: str) -> BtTree:
+        try:
+            tree = load_tree(
+                source if source.lstrip().startswith("<") else FsPath(source), self.registry
+            )
+        except TreeError as err:
+            raise NavigatorRequestError(f"NavBT does not load: {err}") from err
+        tree.setup(BtContext.of(self.clock, self.core, blackboard=tree.blackboard))
+        return tree
+
+    def _to_global(self, pose: PoseStamped) -> PoseStamped:
+        frame = pose.header.frame_id
+        if frame == self.global_frame:
+            return pose
+        try:
+            T = self.tf.lookup(self.global_frame, frame)
+        except TfError as err:
+            raise NavigatorRequestError(
+                f"cannot transform a goal from {frame!r} to {self.global_frame!r}: {err}"
+            ) from err
+        return PoseStamped(Header(pose.header.stamp_s, self.global_frame), T.compose(pose.pose))
+
+    def _cancel(self, handle: GoalHandle, message: str) -> None:
+        if handle is not self._handle or handle.done:
+            return
+        if self.tree is not None:
+            self.tree.halt()
+        self.core.stop_robot()
+        handle._finish(GoalStatus.CANCELED, 0, message)
+        self._handle = None
+
+    def spin_once(self, now_s: float) -> None:
+        """One server cycle: tick the NavBT of the active goal, update its feedback."""
+        handle = self._handle
+        tree = self.tree
+        if handle is None or tree is None:
+            return
+        core = self.core
+        core.observe_pose(now_s)
+        status = tree.tick()
+        handle.feedback = self._feedback(handle, now_s)
+        if status is Status.SUCCESS:
+            core.stop_robot()
+            handle._finish(GoalStatus.SUCCEEDED, 0, "")
+            self._handle = None
+        elif status is Status.FAILURE:
+            core.stop_robot()
+            code, message = core.last_error
+            handle._finish(GoalStatus.ABORTED, code, message or "navigation failed")
+            self._handle = None
+
+    def _feedback(self, handle: GoalHandle, now_s: float) -> NavigationFeedback:
+        core = self.core
+        goals = self.tree.blackboard.get("goals", []) if self.tree is not None else []
+        remaining = 0.0
+        path = core.current_path
+        robot = core.robot_pose(self.global_frame)
+        if path is not None and robot is not None and len(path.poses):
+            xy = path.poses[:, :2]
+            nearest = int(np.argmin(np.hypot(xy[:, 0] - robot.x_m, xy[:, 1] - robot.y_m)))
+            rest = xy[nearest:]
+            remaining = float(np.hypot(*np.diff(rest, axis=0).T).sum()) if len(rest) > 1 else 0.0
+        speed = abs(core.robot_speed().linear_x_mps)
+        eta = remaining / speed if speed > 0.01 else 0.0
+        return NavigationFeedback(
+            distance_remaining_m=remaining,
+            poses_remaining=len(goals),
+            number_of_recoveries=core.number_of_recoveries,
+            estimated_time_remaining_s=eta,
+            navigation_time_s=now_s - handle.start_s,
+        )

@@ -1,0 +1,174 @@
+"""What the NavBT leaves act on: costmaps, planner, controller, TF, topics, events.
+
+:class:`NavigationCore` stands for Nav2's servers (planner_server,
+controller_server, behavior_server, the two costmaps) as seen by the BT nodes of
+the NavBT; the leaves fetch it with ``context.require(NavigationCore)``. It also
+keeps what the action's feedback and result report: the recoveries run, the last
+error code, and a window of robot poses for ``IsStuck``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, Odometry, Path, PointCloud2, Twist
+from vinenav.core.tf import TfBuffer, TfError
+from vinenav.navigation.checkers import SimpleGoalChecker, SimpleProgressChecker
+from vinenav.navigation.config import NavigatorConfig
+from vinenav.navigation.errors import PlannerErrorCode, PlanningError
+from vinenav.navigation.layered_costmap import LayeredCostmap
+from vinenav.navigation.planner import plan_through_poses
+from vinenav.navigation.rpp import RegulatedPurePursuit
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class NavEvent:
+    """Something the NavBT did: a behavior started, a server failed (sim time)."""
+
+    t_s: float
+    kind: str
+    name: str
+    code: int = 0
+    message: str = ""
+
+
+class NavigationCore:
+    """The navigation servers behind the NavBT leaves; see the module docstring."""
+
+    def __init__(
+        self, bus: Bus, tf: TfBuffer, clock: Clock, config: NavigatorConfig, *, global_frame: str
+    ) -> None:
+        self.bus = bus
+        self.tf = tf
+        self.clock = clock
+        self.config = config
+        self.global_frame = global_frame
+        self.base_frame = config.robot_base_frame
+        global_cfg = config.global_costmap
+        if global_cfg.global_frame != global_frame:
+            global_cfg = global_cfg.model_copy(update={"global_frame": global_frame})
+        self.global_costmap = LayeredCostmap(global_cfg)
+        self.local_costmap = LayeredCostmap(config.local_costmap)
+        self.controller = RegulatedPurePursuit(
+            config.controller, xy_goal_tolerance_m=config.goal_checker.xy_goal_tolerance
+        )
+        self.goal_checker = SimpleGoalChecker(config.goal_checker)
+        self.progress_checker = SimpleProgressChecker(config.progress_checker)
+        self.events: list[NavEvent] = []
+        self.number_of_recoveries = 0
+        self.last_error: tuple[int, str] = (0, "")
+        self.current_path: Path | None = None
+        self._pose_window: deque[tuple[float, Pose2D]] = deque()
+
+    # -- robot state -----------------------------------------------------------------
+    def robot_pose(self, frame: str) -> Pose2D | None:
+        """Pose of the robot base in ``frame``, or None if TF cannot tell."""
+        try:
+            return self.tf.lookup(frame, self.base_frame)
+        except TfError:
+            return None
+
+    def robot_speed(self) -> Twist:
+        """Body twist of the latest ``/odom`` (zero before any)."""
+        odom = self.bus.latest("/odom", Odometry)
+        return odom.twist if odom is not None else Twist()
+
+    def transform_xy(self, points: FloatArray, target: str, source: str) -> FloatArray | None:
+        """(N, 2+) points from ``source`` into ``target``, or None without TF."""
+        try:
+            return self.tf.lookup(target, source).transform_points(points)
+        except TfError:
+            return None
+
+    # -- commands and outputs ------------------------------------------------------------
+    def publish_cmd(self, cmd: Twist) -> None:
+        """Publish ``/cmd_vel``."""
+        self.bus.publish("/cmd_vel", cmd)
+
+    def stop_robot(self) -> None:
+        """Publish a zero ``/cmd_vel``."""
+        self.bus.publish("/cmd_vel", Twist())
+
+    def plan(self, goals: FloatArray, start: Pose2D | None = None) -> Path:
+        """Plan through (N, 3) goals in the global frame from ``start`` (default: robot)."""
+        if start is None:
+            start = self.robot_pose(self.global_frame)
+        if start is None:
+            raise PlanningError(PlannerErrorCode.TF_ERROR, "no robot pose in the global frame")
+        poses, _ = plan_through_poses(
+            self.global_costmap.costmap,
+            np.array([start.x_m, start.y_m]),
+            goals,
+            self.config.planner,
+        )
+        path = Path(Header(self.clock.now_s, self.global_frame), poses)
+        self.current_path = path
+        self.bus.publish("/plan", path)
+        return path
+
+    def costmap_for(self, service_name: str) -> list[LayeredCostmap]:
+        """The costmaps a ClearEntireCostmap ``service_name`` addresses."""
+        name = service_name.lower()
+        maps = []
+        if "local" in name:
+            maps.append(self.local_costmap)
+        if "global" in name:
+            maps.append(self.global_costmap)
+        return maps
+
+    # -- bookkeeping ---------------------------------------------------------------------
+    def record(self, kind: str, name: str, code: int = 0, message: str = "") -> None:
+        """Append a :class:`NavEvent`; errors also become ``last_error``."""
+        self.events.append(NavEvent(self.clock.now_s, kind, name, int(code), message))
+        if kind == "error":
+            self.last_error = (int(code), message)
+
+    def observe_pose(self, now_s: float) -> None:
+        """Keep the robot poses of the last ``movement_time_allowance`` (IsStuck)."""
+        pose = self.robot_pose(self.global_frame)
+        if pose is None:
+            return
+        window = self._pose_window
+        window.append((now_s, pose))
+        horizon = self.config.progress_checker.movement_time_allowance
+        while len(window) > 1 and now_s - window[1][0] >= horizon:
+            window.popleft()
+
+    def reset_pose_window(self) -> None:
+        """Forget the pose history (new navigation)."""
+        self._pose_window.clear()
+
+    def is_stuck(self) -> bool:
+        """True when the robot stayed within the progress radius over the whole window."""
+        window = self._pose_window
+        horizon = self.config.progress_checker.movement_time_allowance
+        if len(window) < 2 or window[-1][0] - window[0][0] < horizon - 1e-9:
+            return False
+        xy = np.array([[p.x_m, p.y_m] for _, p in window])
+        spread = np.hypot(*(xy - xy[-1]).T).max()
+        return bool(spread < self.config.progress_checker.required_movement_radius)
+
+    # -- costmap inputs -------------------------------------------------------------------
+    def update_cloud(self, cloud: PointCloud2) -> None:
+        """Hand the artificial walls to both costmaps, each in its own frame."""
+        pts = np.asarray(cloud.points, dtype=np.float64).reshape(-1, 3)
+        for layered in (self.local_costmap, self.global_costmap):
+            layer = layered.config.point_cloud_layer
+            keep = (pts[:, 2] >= layer.min_obstacle_height_m) & (
+                pts[:, 2] <= layer.max_obstacle_height_m
+            )
+            xy = self.transform_xy(pts[keep, :2], layered.frame, cloud.header.frame_id)
+            robot = self.robot_pose(layered.frame)
+            if xy is None or robot is None:
+                continue
+            near = np.hypot(xy[:, 0] - robot.x_m, xy[:, 1] - robot.y_m)
+            layered.update_cloud(xy[near <= layer.obstacle_max_range_m])

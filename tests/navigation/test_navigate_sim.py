@@ -1,0 +1,103 @@
+"""NavigateThroughPoses in the simulator: open ground, rows, U-turn, blocked row, preemption."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tests.navigation.harness import make_rig, pose, wall_cloud_publisher
+from vinenav.core.messages import Path
+from vinenav.navigation import GoalStatus
+from vinenav.world.config import StartConfig, VineyardConfig, WorldConfig
+
+OPEN_GROUND = WorldConfig(
+    vineyard=VineyardConfig(rows=1, extra_walls=0, row_length_m=1.0, headland_m=40.0),
+    start=StartConfig(distance_into_row_m=-30.0),
+)
+
+
+def test_five_poses_in_open_ground() -> None:
+    rig = make_rig(OPEN_GROUND)
+    start = rig.sim.ground_truth
+    x0, y0 = start.x_m, start.y_m
+    goals = [(2.0, 0.0), (4.0, 1.5), (6.0, 1.5), (7.5, -0.5), (9.0, -2.0)]
+    poses = [pose(x0 + dx, y0 + dy, 0.0) for dx, dy in goals]
+    plans: list[Path] = []
+    rig.bus.subscribe("/plan", plans.append)
+    handle = rig.nav.navigate_through_poses(poses)
+    assert rig.run(handle, timeout_s=60.0)
+    assert handle.status is GoalStatus.SUCCEEDED, handle.result
+    assert handle.result is not None
+    assert handle.result.error_code == 0
+    assert rig.sim.collisions == []
+    # The first plan passes within 0.1 m of every pose, in order.
+    first = plans[0].poses[:, :2]
+    idx = []
+    for p in poses:
+        d = np.hypot(first[:, 0] - p.pose.x_m, first[:, 1] - p.pose.y_m)
+        assert d.min() < 0.1, (p.pose, d.min())
+        idx.append(int(np.argmin(d)))
+    assert idx == sorted(idx)
+    # The robot drives by every pose (RPP cuts corners by less than its lookahead)
+    # and stops within the goal tolerance of the last one.
+    traj = rig.path()
+    for p in poses:
+        assert np.hypot(traj[:, 1] - p.pose.x_m, traj[:, 2] - p.pose.y_m).min() < 0.35
+    end = rig.sim.ground_truth
+    assert np.hypot(end.x_m - poses[-1].pose.x_m, end.y_m - poses[-1].pose.y_m) < 0.25
+    assert handle.feedback.poses_remaining == 1
+    assert handle.feedback.distance_remaining_m < 0.3
+
+
+def test_row_with_wall_cloud_stays_on_the_centre_line() -> None:
+    cfg = WorldConfig(start=StartConfig(lateral_offset_m=0.3, yaw_offset_deg=5.0))
+    rig = make_rig(cfg)
+    wall_cloud_publisher(rig)
+    row = rig.world.row(1)
+    ends = [row.start_xy + (row.end_xy - row.start_xy) * f for f in (0.4, 0.7, 0.98)]
+    yaw = row.heading_rad
+    handle = rig.nav.navigate_through_poses([pose(float(x), float(y), yaw) for x, y in ends])
+    assert rig.run(handle, timeout_s=80.0)
+    assert handle.status is GoalStatus.SUCCEEDED, handle.result
+    assert rig.sim.collisions == []
+    traj = rig.path()
+    along = np.hypot(traj[:, 1] - row.start_xy[0], traj[:, 2] - row.start_xy[1])
+    steady = (along > 9.0) & (along < 19.0)  # after the first goal
+    offset = np.abs(row.offset_from_centerline(traj[steady, 1:3]))
+    assert steady.sum() > 100
+    assert offset.max() < 0.1, offset.max()
+
+
+def circle_goals(
+    x_odom: float, y_odom: float, d0: float, n: int, theta_tot: float = np.pi
+) -> list[tuple[float, float, float]]:
+    """End-row goals of §3.2.3: G_i on the circle centred (x, y + d0), r = d0, yaw θ_i."""
+    a, b = x_odom, y_odom + d0
+    x_rel, y_rel = x_odom - a, y_odom - b
+    out = []
+    for i in range(1, n + 1):
+        theta = i * theta_tot / n
+        gx = x_rel * np.cos(theta) - y_rel * np.sin(theta) + a
+        gy = x_rel * np.sin(theta) + y_rel * np.cos(theta) + b
+        out.append((float(gx), float(gy), float(theta)))
+    return out
+
+
+def test_u_turn_through_circle_goals_enters_the_next_row() -> None:
+    cfg = WorldConfig(start=StartConfig(distance_into_row_m=19.9))
+    rig = make_rig(cfg)
+    wall_cloud_publisher(rig)
+    row1, row2 = rig.world.row(1), rig.world.row(2)
+    start = rig.sim.ground_truth
+    d0 = float(np.abs(row1.width_m) / 2.0)  # distance to the left wall (robot centred)
+    goals = circle_goals(start.x_m, start.y_m, d0, n=6)
+    # position agnostic appends goals that take the robot fully into the next row (§3.4.3)
+    last_x, last_y, last_yaw = goals[-1]
+    goals.append((last_x - 2.0, last_y, last_yaw))
+    handle = rig.nav.navigate_through_poses([pose(*g) for g in goals])
+    assert rig.run(handle, timeout_s=90.0)
+    assert handle.status is GoalStatus.SUCCEEDED, handle.result
+    assert rig.sim.collisions == []
+    end = rig.sim.ground_truth
+    assert abs(float(row2.offset_from_centerline(np.array([[end.x_m, end.y_m]]))[0])) < 0.3
+    assert end.x_m < row2.end_xy[0] - 1.5  # inside row 2
+    assert abs(np.cos(end.yaw_rad) + 1.0) < 0.1  # heading back along the rows

@@ -163,7 +163,7 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Recorder]:
 def test_bag_directory_is_rosbag2_mcap(bag: tuple[Path, Recorder]) -> None:
     out, rec = bag
     assert (out / "metadata.yaml").is_file()
-    assert len(list(out.glob("*.mcap"))) == 1
+    assert [p.name for p in out.glob("*.mcap")] == ["bag.mcap"]
     assert not partial_path(out).exists()
     assert rec.skipped_topics == {"/unrecordable": "_Unrecordable"}
     assert "storage_identifier: mcap" in (out / "metadata.yaml").read_text()

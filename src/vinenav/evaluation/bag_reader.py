@@ -13,7 +13,8 @@ record field           from
 ``est_pose``           ``/tf`` + ``/tf_static``: ``map → base_link``, composed from
                        the latest transforms logged at or before each sample
 ``mode``               the latest ``/navigation_mode`` at or before each sample
-row-line samples       ``/row_lines`` (MarkerArray, exact m/q in the marker text),
+row-line samples       ``/row_lines`` (MarkerArray, exact m/q in the marker text)
+                       sampled as the probe does (see :func:`_probe_row_lines`),
                        ``T_map_nav`` from TF (identity when the frame is ``map``)
 metadata, events       ``/vinenav/run_info`` (JSON): algorithm, scenario, world,
                        seed, rows_target, ended_by, wall time, error, collisions,
@@ -47,7 +48,13 @@ from vinenav.evaluation.record import (
     RunRecord,
 )
 from vinenav.io.recorder import GROUND_TRUTH_TOPIC, RUN_INFO_TOPIC, TF_STATIC_TOPIC, TF_TOPIC
-from vinenav.io.ros_types import humble_typestore, row_line_of_marker, yaw_of_quaternion
+from vinenav.io.ros_types import (
+    LEFT_ID,
+    RIGHT_ID,
+    humble_typestore,
+    row_line_of_marker,
+    yaw_of_quaternion,
+)
 
 MODE_TOPIC = "/navigation_mode"
 ROW_LINES_TOPIC = "/row_lines"
@@ -148,7 +155,7 @@ def read_bag(bag_dir: Path | str) -> RunRecord:
     gt_pose: list[tuple[float, float, float]] = []
     mode_ns: list[int] = []
     mode_val: list[str] = []
-    lines: list[tuple[int, str, list[Any]]] = []
+    lines: list[tuple[int, float, str, list[Any]]] = []
     tf = _TfHistory()
     info: dict[str, Any] | None = None
     wanted = {GROUND_TRUTH_TOPIC, RUN_INFO_TOPIC, TF_TOPIC, TF_STATIC_TOPIC}
@@ -183,9 +190,11 @@ def read_bag(bag_dir: Path | str) -> RunRecord:
                 elif topic == MODE_TOPIC:
                     mode_ns.append(int(log_ns))
                     mode_val.append(str(msg.data))
-                elif topic == ROW_LINES_TOPIC:
-                    frame = msg.markers[0].header.frame_id if msg.markers else "map"
-                    lines.append((int(log_ns), frame, list(msg.markers)))
+                elif topic == ROW_LINES_TOPIC and msg.markers:
+                    header = msg.markers[0].header
+                    lines.append(
+                        (int(log_ns), _stamp_s(header), header.frame_id, list(msg.markers))
+                    )
                 else:
                     info = json.loads(msg.data)
     except (Rosbag2ReaderError, OSError, ValueError, KeyError) as err:
@@ -202,7 +211,7 @@ def _assemble(
     gt_pose: list[tuple[float, float, float]],
     mode_ns: list[int],
     mode_val: list[str],
-    lines: list[tuple[int, str, list[Any]]],
+    lines: list[tuple[int, float, str, list[Any]]],
     tf: _TfHistory,
 ) -> RunRecord:
     n = len(gt_t)
@@ -218,22 +227,7 @@ def _assemble(
         ],
         dtype=np.str_,
     ).reshape(n)
-    k = len(lines)
-    line_t = np.zeros(k)
-    left = np.full((k, 2), np.nan)
-    right = np.full((k, 2), np.nan)
-    nav = np.full((k, 3), np.nan)
-    for j, (log_ns, frame, markers) in enumerate(lines):
-        line_t[j] = log_ns / NS_PER_S
-        for marker in markers:
-            line = row_line_of_marker(marker)
-            if line is None:
-                continue
-            target = left if int(marker.id) == 0 else right
-            target[j] = (line.m, line.q_m)
-        t_map_nav = tf.lookup("map", frame, log_ns)
-        if t_map_nav is not None:
-            nav[j] = (t_map_nav.x_m, t_map_nav.y_m, t_map_nav.yaw_rad)
+    row_lines = _probe_row_lines(lines, gt_ns, modes, tf)
     try:
         ended_by = EndedBy(str(info.get("ended_by", EndedBy.MISSION_COMPLETE.value)))
         error = info.get("error")
@@ -250,7 +244,7 @@ def _assemble(
             endrow_detections=tuple(
                 EndRowDetection(*e) for e in _events(info, "endrow_detections")
             ),
-            row_lines=RowLineSamples(t_s=line_t, left=left, right=right, nav_in_map=nav),
+            row_lines=row_lines,
             collisions=tuple(CollisionRecord(*e) for e in _events(info, "collisions")),
             ended_by=ended_by,
             wall_time_s=float(info.get("wall_time_s", 0.0)),
@@ -260,6 +254,51 @@ def _assemble(
         raise BagError(f"run info lacks {err.args[0]!r}") from err
     except ValueError as err:
         raise BagError(f"run info is invalid: {err}") from err
+
+
+def _probe_row_lines(
+    lines: list[tuple[int, float, str, list[Any]]],
+    gt_ns: list[int],
+    modes: Any,
+    tf: _TfHistory,
+) -> RowLineSamples:
+    """Row-line samples as the mission's probe takes them, replayed from the bag.
+
+    At each sample instant, while in-row, the latest ``/row_lines`` message is taken
+    once (a new header stamp), with ``T_map_nav`` looked up at that instant; a
+    message with neither wall, or whose frame is not in TF yet, gives no sample.
+    """
+    log_times = [entry[0] for entry in lines]
+    last_stamp: float | None = None
+    t_out: list[float] = []
+    left: list[tuple[float, float]] = []
+    right: list[tuple[float, float]] = []
+    nav: list[tuple[float, float, float]] = []
+    for t_ns, mode in zip(gt_ns, modes, strict=True):
+        j = bisect_right(log_times, t_ns) - 1
+        if mode != "inrow" or j < 0 or lines[j][1] == last_stamp:
+            continue
+        _log, stamp_s, frame, markers = lines[j]
+        last_stamp = stamp_s
+        t_map_nav = tf.lookup("map", frame, t_ns)
+        walls: dict[int, tuple[float, float]] = {}
+        for marker in markers:
+            line = row_line_of_marker(marker)
+            if line is not None:
+                walls[int(marker.id)] = (line.m, line.q_m)
+        if t_map_nav is None or not walls:
+            continue
+        t_out.append(stamp_s)
+        left.append(walls.get(LEFT_ID, (np.nan, np.nan)))
+        right.append(walls.get(RIGHT_ID, (np.nan, np.nan)))
+        nav.append((t_map_nav.x_m, t_map_nav.y_m, t_map_nav.yaw_rad))
+    k = len(t_out)
+    return RowLineSamples(
+        t_s=np.asarray(t_out, dtype=np.float64),
+        left=np.asarray(left, dtype=np.float64).reshape(k, 2),
+        right=np.asarray(right, dtype=np.float64).reshape(k, 2),
+        nav_in_map=np.asarray(nav, dtype=np.float64).reshape(k, 3),
+    )
 
 
 def run_info_of(record: RunRecord) -> dict[str, Any]:

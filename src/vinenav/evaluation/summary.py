@@ -178,6 +178,16 @@ def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     }
 
 
+#: Scenarios in the thesis' order (§4.2.3–4.2.4); others after them, alphabetically.
+SCENARIO_ORDER = ("standard", "misaligned", "teleop")
+
+
+def group_order(world: str, algorithm: str, scenario: str) -> tuple[str, str, int, str]:
+    """Sort key of a group: world, algorithm, then the thesis' scenario order."""
+    rank = SCENARIO_ORDER.index(scenario) if scenario in SCENARIO_ORDER else len(SCENARIO_ORDER)
+    return world, algorithm, rank, scenario
+
+
 def summarize(entries: Sequence[RunEntry]) -> dict[str, Any]:
     """``summary.json``: one group per world × algorithm × scenario, sorted."""
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
@@ -188,7 +198,7 @@ def summarize(entries: Sequence[RunEntry]) -> dict[str, Any]:
         "runs": len(entries),
         "groups": [
             {"world": w, "algorithm": a, "scenario": s, **summarize_group(runs)}
-            for (w, a, s), runs in sorted(groups.items())
+            for (w, a, s), runs in sorted(groups.items(), key=lambda kv: group_order(*kv[0]))
         ],
     }
 

@@ -34,8 +34,8 @@ name; a topic whose type has none is skipped and listed in
 the mission hands it to :meth:`write_ground_truth`.
 
 Log times are sim time (``Clock.now_ns``), header stamps the messages' own sim
-stamps. The bag is written into ``<out_dir>.partial`` and renamed to ``out_dir``
-by :meth:`close`, so a bag directory that exists is complete.
+stamps. The bag is written inside a hidden ``.<name>.partial`` sibling and moved
+to ``out_dir`` by :meth:`close`, so a bag directory that exists is complete.
 """
 
 from __future__ import annotations
@@ -95,8 +95,12 @@ def _qos(durability: QosDurability) -> Qos:
 
 
 def partial_path(out_dir: Path) -> Path:
-    """Where a bag is written until :meth:`Recorder.close` renames it."""
-    return out_dir.with_name(out_dir.name + ".partial")
+    """The hidden sibling a bag is written in until :meth:`Recorder.close` renames it.
+
+    The bag itself is ``partial_path(out)/<out.name>`` so that its MCAP file already
+    has its final name (rosbags names it after the bag directory).
+    """
+    return out_dir.with_name(f".{out_dir.name}.partial")
 
 
 class Recorder:
@@ -116,10 +120,14 @@ class Recorder:
         self._partial = partial_path(self.out_dir)
         if self._partial.exists():
             shutil.rmtree(self._partial)  # left by an interrupted run: never complete
-        self._partial.parent.mkdir(parents=True, exist_ok=True)
+        self._partial.mkdir(parents=True)
         self._clock = clock
         self._convert = RosConverter()
-        self._writer = Writer(self._partial, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self._writer = Writer(
+            self._partial / self.out_dir.name,
+            version=BAG_VERSION,
+            storage_plugin=StoragePlugin.MCAP,
+        )
         self._writer.open()
         self._connections: dict[str, Connection] = {}
         self._types: dict[str, str] = {}
@@ -157,7 +165,8 @@ class Recorder:
         if not self._closed:
             self._closed = True
             self._writer.close()
-            self._partial.rename(self.out_dir)
+            (self._partial / self.out_dir.name).rename(self.out_dir)
+            self._partial.rmdir()
         return self.out_dir
 
     def abort(self) -> None:

@@ -1,0 +1,209 @@
+"""Campaigns: tiny campaign → summary, report, figures; resumption after a kill; failed rows.
+
+The per-run function is injected: ``tests.evaluation.campaign_fns`` drives a
+scripted trajectory (test-only) so these tests exercise the campaign machinery in
+seconds; ``test_tiny_campaign_with_the_mission`` runs the real mission.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.evaluation import campaign_fns
+from vinenav.evaluation.campaign import CampaignConfig, CampaignError, run_campaign
+from vinenav.evaluation.report import build_report
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY_WORLD = """\
+name: tiny
+vineyard: {rows: 2, row_length_m: 8.0}
+"""
+
+
+@pytest.fixture
+def tiny_world(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(TINY_WORLD)
+    return path
+
+
+def _calls(out: Path) -> list[str]:
+    log = out / "calls.log"
+    return [line.split()[0] for line in log.read_text().splitlines()] if log.exists() else []
+
+
+def _cfg(out: Path, world: Path, **kw: object) -> CampaignConfig:
+    base: dict[str, object] = {
+        "out_dir": out,
+        "algorithms": ("gnss", "lidar"),
+        "scenarios": ("standard",),
+        "runs": 2,
+        "world_files": (world,),
+        "jobs": 2,
+        "run_fn": campaign_fns.scripted_run,
+    }
+    base.update(kw)
+    return CampaignConfig(**base)  # type: ignore[arg-type]
+
+
+EXPECTED_FIGURES = {
+    f"tiny_{a}_standard_{k}.png"
+    for a in ("gnss", "lidar")
+    for k in ("trajectories", "m_metrics", "q_metrics", "center_deviation")
+} | {"tiny_comparison.png"}
+
+
+def test_tiny_campaign_writes_summary_report_and_figures(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    result = run_campaign(_cfg(out, tiny_world))
+    assert (result.total, result.done, result.skipped, result.failed) == (4, 4, 0, 0)
+    assert sorted(_calls(out)) == sorted(
+        f"tiny/{a}-standard-{s}" for a in ("gnss", "lidar") for s in (0, 1)
+    )
+    files = build_report(out)
+    summary = json.loads(files.summary.read_text())
+    groups = {(g["algorithm"], g["scenario"]): g for g in summary["groups"]}
+    assert set(groups) == {("gnss", "standard"), ("lidar", "standard")}
+    for g in groups.values():
+        assert g["runs"] == 2
+        assert g["success_rate_pct"] == 100.0
+        assert g["mission_time_s"]["n"] == 2
+        assert [r["row"] for r in g["center_deviation_m"]["per_row"]] == [1, 2]
+        assert g["center_deviation_m"]["mean"]["mean"] < 0.1
+    assert {p.name for p in (out / "figures").iterdir()} == EXPECTED_FIGURES
+    for png in (out / "figures").iterdir():
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert png.stat().st_size > 10_000, png.name  # drawn, not an empty canvas
+    report = files.report.read_text()
+    assert "| success (%) |" in report
+    assert "thesis Baseline (GNSS)" in report
+    assert "70.94" in report
+    assert "264.14" in report
+    for name in EXPECTED_FIGURES:
+        assert f"](figures/{name})" in report
+    assert (out / "worlds" / "tiny.yaml").is_file()
+    # No temporary file is left behind anywhere.
+    assert not [p for p in out.rglob("*") if ".tmp-" in p.name]
+
+
+def test_rerun_skips_finished_runs(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    run_campaign(_cfg(out, tiny_world, jobs=1))
+    again = run_campaign(_cfg(out, tiny_world, jobs=1, runs=3))
+    assert (again.total, again.skipped, again.done) == (6, 4, 2)
+    assert len(_calls(out)) == 6  # each run executed exactly once
+
+
+def test_killed_campaign_resumes_without_redoing_finished_runs(
+    tmp_path: Path, tiny_world: Path
+) -> None:
+    out = tmp_path / "camp"
+    script = textwrap.dedent(
+        f"""
+        from pathlib import Path
+        from tests.evaluation import campaign_fns
+        from vinenav.evaluation.campaign import CampaignConfig, run_campaign
+        run_campaign(CampaignConfig(
+            out_dir=Path({str(out)!r}), algorithms=("gnss", "lidar"), scenarios=("standard",),
+            runs=2, world_files=(Path({str(tiny_world)!r}),), jobs=1,
+            run_fn=campaign_fns.slow_run))
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+    first = out / "tiny" / "gnss-standard-0" / "metrics.json"
+    deadline = time.monotonic() + 60.0
+    while not first.exists():
+        assert proc.poll() is None, "campaign ended before it could be killed"
+        assert time.monotonic() < deadline, "first run never finished"
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {p.parent.name: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
+    assert "gnss-standard-0" in finished
+    assert len(finished) < 4, "the kill came too late to test resumption"
+    for p in out.rglob("*.json"):
+        json.loads(p.read_text())  # nothing truncated
+    result = run_campaign(_cfg(out, tiny_world, jobs=1))
+    assert result.skipped == len(finished)
+    assert result.done == 4 - len(finished)
+    for name, mtime in finished.items():
+        assert (out / "tiny" / name / "metrics.json").stat().st_mtime_ns == mtime
+    calls = _calls(out)
+    for name in finished:
+        assert calls.count(f"tiny/{name}") == 1, name
+    assert sorted(set(calls)) == sorted(
+        f"tiny/{a}-standard-{s}" for a in ("gnss", "lidar") for s in (0, 1)
+    )
+    assert build_report(out).report.is_file()
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_run_that_raises_becomes_a_failed_row(tmp_path: Path, tiny_world: Path, jobs: int) -> None:
+    out = tmp_path / "camp"
+    result = run_campaign(_cfg(out, tiny_world, jobs=jobs, run_fn=campaign_fns.raising_run))
+    assert (result.total, result.failed) == (4, 2)
+    row = json.loads((out / "tiny" / "lidar-standard-1" / "metrics.json").read_text())
+    assert row["success"] is False
+    assert row["failure_reason"] == "exception"
+    assert row["error"] == "RuntimeError: simulated failure in lidar seed 1"
+    trace = json.loads((out / "tiny" / "lidar-standard-1" / "error.json").read_text())
+    assert "raise RuntimeError" in trace["traceback"]
+    build_report(out)
+    summary = json.loads((out / "summary.json").read_text())
+    lidar = next(g for g in summary["groups"] if g["algorithm"] == "lidar")
+    assert lidar["success_rate_pct"] == 50.0
+    assert lidar["failed_runs"] == [
+        {
+            "seed": 1,
+            "failure_reason": "exception",
+            "error": "RuntimeError: simulated failure in lidar seed 1",
+        }
+    ]
+    report = (out / "report.md").read_text()
+    assert "RuntimeError: simulated failure in lidar seed 1" in report
+    # A failed row is finished; --retry-failed redoes it.
+    assert run_campaign(_cfg(out, tiny_world, jobs=1, run_fn=campaign_fns.raising_run)).done == 0
+    retried = run_campaign(
+        _cfg(out, tiny_world, jobs=1, run_fn=campaign_fns.scripted_run, retry_failed=True)
+    )
+    assert (retried.done, retried.failed) == (2, 0)
+
+
+def test_crashed_worker_loses_no_finished_run(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    result = run_campaign(
+        _cfg(
+            out, tiny_world, jobs=2, algorithms=("lidar",), runs=3, run_fn=campaign_fns.crashing_run
+        )
+    )
+    assert result.total == 3
+    rows = {p.parent.name: json.loads(p.read_text()) for p in out.rglob("metrics.json")}
+    assert set(rows) == {"lidar-standard-0", "lidar-standard-1", "lidar-standard-2"}
+    assert rows["lidar-standard-1"]["failure_reason"] == "worker_crashed"
+    assert rows["lidar-standard-0"]["success"] is True
+    assert rows["lidar-standard-2"]["success"] is True
+
+
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"algorithms": ("gps",)}, "unknown algorithm 'gps'"),
+        ({"scenarios": ("rain",)}, "unknown scenario 'rain'"),
+        ({"runs": 0}, "--runs must be >= 1"),
+        ({"jobs": 0}, "--jobs must be >= 1"),
+    ],
+)
+def test_bad_campaign_is_rejected(
+    tmp_path: Path, tiny_world: Path, kw: dict[str, object], message: str
+) -> None:
+    with pytest.raises(CampaignError, match=message):
+        run_campaign(_cfg(tmp_path / "c", tiny_world, **kw))

@@ -15,7 +15,7 @@ from vinenav.sim import LidarCaster, SimConfig, Simulator, beam_angles
 from vinenav.world import load_world
 
 
-def _sixty_seconds() -> float:
+def _sixty_seconds() -> tuple[float, float]:
     world = load_world(None)
     bus, tf, clock = Bus(), TfBuffer(), Clock()
     executor = Executor(clock)
@@ -23,9 +23,9 @@ def _sixty_seconds() -> float:
     sim.attach(executor)
     cmd = Twist(0.3, 0.0)
     executor.add_task("bench.cmd", 20.0, lambda _t: bus.publish("/cmd_vel", cmd), priority=40)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     executor.run_until(60.0)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main() -> None:
@@ -37,16 +37,14 @@ def main() -> None:
     caster = LidarCaster(angles)
     scan_s = median_s(lambda: caster.cast(world.circles, pose, cfg.range_max_m), repeat=500)
     report(
-        f"lidar: one {cfg.n_beams}-beam scan, thesis world ({len(world.circles)} circles)",
+        f"lidar: one {cfg.n_beams}-beam scan, {len(world.circles)} circles (median)",
         scan_s * 1e3,
         "ms",
-        "<= 0.5 ms median",
+        "<= 0.5 ms",
     )
-    runs = sorted(_sixty_seconds() for _ in range(5))
-    report(
-        "sim: 60 s sim time (physics 50 Hz, LiDAR 10 Hz, IMU, odom, GNSS)",
-        runs[len(runs) // 2],
-        "s",
-        "<= 0.3 s wall median of 5",
-    )
-    print(f"{'sim: real-time factor':<55} {60.0 / runs[len(runs) // 2]:>10.0f} x")
+    runs = [_sixty_seconds() for _ in range(5)]
+    wall = sorted(r[0] for r in runs)[len(runs) // 2]
+    cpu = sorted(r[1] for r in runs)[len(runs) // 2]
+    report("sim: 60 s sim time, all sensors, wall (median of 5)", wall, "s", "<= 0.3 s")
+    report("sim: 60 s sim time, all sensors, process CPU (median of 5)", cpu, "s", "<= 0.3 s")
+    print(f"{'sim: real-time factor (wall)':<55} {60.0 / wall:>10.0f} x")

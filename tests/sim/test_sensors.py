@@ -220,3 +220,19 @@ def test_simulator_rejects_bad_arguments() -> None:
         Simulator(load_world(), Bus(), TfBuffer(), Clock(), tf_mode="truth")  # type: ignore[arg-type]
     with pytest.raises(SimError):
         Simulator(load_world(), Bus(), TfBuffer(), Clock(), seed=-1)
+
+
+def test_fitted_geodetic_map_matches_pymap3d() -> None:
+    from vinenav.core.geodesy import enu_to_geodetic
+    from vinenav.sim.gnss import LocalGeodeticMap
+
+    origin = GeodeticPoint(45.0628, 7.6616, 240.0)
+    fitted = LocalGeodeticMap(origin, (-5.0, -7.0, 25.0, 13.0))
+    assert fitted.fitted
+    rng = np.random.default_rng(8)
+    for east, north in rng.uniform(-300.0, 300.0, (200, 2)):  # inside and outside the box
+        got = fitted.to_geodetic(float(east), float(north))
+        want = enu_to_geodetic(origin, float(east), float(north))
+        e, n = geodetic_to_enu(want, got)
+        assert math.hypot(e, n) < 1e-6
+        assert abs(got.altitude_m - want.altitude_m) < 1e-6

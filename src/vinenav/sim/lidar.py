@@ -95,8 +95,8 @@ class LidarCaster:
         if self._uniform:
             first = np.floor((lo_ang - self._a0) / self._inc).astype(np.int64)
             last = np.ceil((hi_ang - self._a0) / self._inc).astype(np.int64) + 1
-            np.clip(first, 0, n_beams, out=first)
-            np.clip(last, 0, n_beams, out=last)
+            np.maximum(first, 0, out=first)  # blocks wholly outside get counts ≤ 0
+            np.minimum(last, n_beams, out=last)
         else:
             first = np.searchsorted(self.angles, lo_ang, side="left")
             last = np.searchsorted(self.angles, hi_ang, side="right")

@@ -84,7 +84,7 @@ class Simulator:
         self.odometry = WheelOdometry(cfg.odometry, cfg.robot.track_m, streams[0])
         self.imu = ImuModel(cfg.imu, streams[1])
         self._lidar_rng = streams[2]
-        self.gnss = GnssModel(cfg.gnss, world.origin, streams[3])
+        self.gnss = GnssModel(cfg.gnss, world.origin, streams[3], bounds=world.bounds())
 
         self.ground_truth: Pose2D = world.start_pose()
         self.true_twist = Twist()

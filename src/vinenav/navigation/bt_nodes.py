@@ -237,22 +237,21 @@ class RemovePassedGoals(NavLeaf):
 
 
 class GoalUpdated(NavLeaf):
-    """SUCCESS when ``goals`` (or ``goal``) differ from what this node saw last tick."""
+    """SUCCESS when ``goals`` (or ``goal``) differ in value from this node's last tick."""
 
     KIND: ClassVar[NodeKind] = NodeKind.CONDITION
 
     def __init__(self, name: str = "") -> None:
         super().__init__(name)
-        self._seen: tuple[object, object] | None = None
+        self._seen: tuple[list[PoseStamped], PoseStamped | None] | None = None
 
     def update(self) -> Status:
         bb = self.blackboard
-        current = (bb.get("goals", None), bb.get("goal", None))
+        current = (list(bb.get("goals", None) or []), bb.get("goal", None))
         seen, self._seen = self._seen, current
         if seen is None:
             return Status.FAILURE
-        changed = seen[0] is not current[0] or seen[1] is not current[1]
-        return Status.SUCCESS if changed else Status.FAILURE
+        return Status.SUCCESS if seen != current else Status.FAILURE
 
 
 class ClearEntireCostmap(NavLeaf):

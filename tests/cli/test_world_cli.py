@@ -59,3 +59,12 @@ def test_bad_file_exit_2_one_line(
     assert str(path) in lines[0]
     assert "Traceback" not in captured.err
     assert captured.out == ""
+
+
+def test_show_to_unwritable_path_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["world", "show", "--out", str(tmp_path / "no" / "such" / "dir.png")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "cannot write figure" in err

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from vinenav.core.errors import VinenavError
 from vinenav.world.layout import CircleKind
 from vinenav.world.model import World
 
@@ -20,6 +21,10 @@ _COLOURS = {
     CircleKind.POST: "#808080",
     CircleKind.OBSTACLE: "#c0392b",
 }
+
+
+class FigureError(VinenavError):
+    """A figure could not be written (bad output path)."""
 
 
 def draw_world(ax: Any, world: World, *, start: bool = True, waypoints: bool = True) -> None:
@@ -91,5 +96,8 @@ def save_world_figure(world: World, path: str | Path, *, dpi: int = 110) -> Path
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     out = Path(path)
-    fig.savefig(out, dpi=dpi)
+    try:
+        fig.savefig(out, dpi=dpi)
+    except (OSError, ValueError) as err:
+        raise FigureError(f"{out}: cannot write figure: {err}") from err
     return out

@@ -137,7 +137,8 @@ class World:
         self.rows = rows
         self.walls = walls
         self.frame = frame
-        self.circles.setflags(write=False)
+        for array in (circles, circle_kinds, circle_walls):
+            array.setflags(write=False)
 
     @property
     def name(self) -> str:
@@ -227,10 +228,14 @@ class World:
         """
         out: list[MissionWaypoint] = []
         for row in self.rows:
-            for kind, xy in (("start", row.entry_xy()), ("end", row.exit_xy())):
+            ends: tuple[tuple[WaypointKind, FloatArray], ...] = (
+                ("start", row.entry_xy()),
+                ("end", row.exit_xy()),
+            )
+            for kind, xy in ends:
                 x, y = float(xy[0]), float(xy[1])
                 out.append(
-                    MissionWaypoint(row.index, kind, x, y, enu_to_geodetic(self.origin, x, y))  # type: ignore[arg-type]
+                    MissionWaypoint(row.index, kind, x, y, enu_to_geodetic(self.origin, x, y))
                 )
         return out
 

@@ -111,10 +111,13 @@ class Simulator:
         touching, _clearance = self._footprint.contacts(self.ground_truth)
         if len(touching):
             pose = self.ground_truth
+            v = world.config.vineyard
+            band_m = max(v.canopy_thickness_m, 2.0 * (v.trunk_radius_m + v.lateral_jitter_m))
+            free_m = (v.row_spacing_m - band_m - cfg.robot.footprint_width_m) / 2.0
             raise SimError(
                 f"world {world.name!r}: the start pose ({pose.x_m:.3f}, {pose.y_m:.3f}) puts the"
-                f" footprint on circle {int(touching[0])}; reduce start.lateral_offset_m or widen"
-                " the rows"
+                f" footprint on circle {int(touching[0])}; |start.lateral_offset_m| must stay"
+                f" below {free_m:.3f} m in these rows, or widen vineyard.row_spacing_m"
             )
         bus.subscribe("/cmd_vel", self._on_cmd_vel)
 

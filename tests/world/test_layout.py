@@ -164,3 +164,19 @@ def test_builtin_thesis_file_equals_defaults() -> None:
 
     path = Path(vinenav.world.__file__).parent / "worlds" / "thesis.yaml"
     assert load_world(path).config == WorldConfig()
+
+
+@pytest.mark.parametrize("name", ["thesis", "curved"])
+def test_packaged_worlds_load_and_spawn_clear(name: str) -> None:
+    from pathlib import Path
+
+    import vinenav.world
+    from vinenav.core.bus import Bus
+    from vinenav.core.clock import Clock
+    from vinenav.core.tf import TfBuffer
+    from vinenav.sim import Simulator
+
+    world = load_world(Path(vinenav.world.__file__).parent / "worlds" / f"{name}.yaml")
+    assert world.name == name
+    sim = Simulator(world, Bus(), TfBuffer(), Clock())
+    assert not sim.stopped

@@ -172,5 +172,4 @@ def test_trace_lists_transitions_with_sim_time() -> None:
     assert first == [("Main/n/a", I, S), ("Main/n/b", I, R), ("Main/n", I, R)]
     last = tree.trace[1].changes
     assert ("Main/n/b", R, S) in [(c.node_path, c.previous, c.current) for c in last]
-    assert last[-1].node_path == "Main/n"
-    assert last[-1].current is S
+    assert [(c.previous, c.current) for c in last if c.node_path == "Main/n"] == [(R, S), (S, I)]

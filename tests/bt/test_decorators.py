@@ -120,17 +120,24 @@ def test_timeout_halts_a_slow_child() -> None:
 
 
 def test_rate_controller_nav2_scenario() -> None:
-    # Nav2 test_rate_controller: hz=1, ticks every 0.5 s with a child that succeeds.
-    tree, clock = build('<RateController hz="1.0"><Flag name="x"/></RateController>')
-    assert tree.tick() is S
-    assert statuses(tree, "x") == [I]
+    # Nav2 test_rate_controller: hz=1, ticked every 0.5 s, child succeeds. Nav2 ticks the
+    # node directly; here a RUNNING sibling in a PipelineSequence keeps it from being
+    # reset between ticks, as in the NavBT.
+    tree, clock = build(
+        '<PipelineSequence><RateController name="rc" hz="1.0"><Flag name="x"/></RateController>'
+        '<Flag name="busy"/></PipelineSequence>'
+    )
+    leaf(tree, "busy").result = R
+    tree.tick()
+    assert statuses(tree, "rc", "x") == [S, I]
     for i in range(10):
         clock.advance(0.5)
+        tree.tick()
         if i % 2:
-            assert tree.tick() is S
-            assert statuses(tree, "x") == [I]
+            assert statuses(tree, "rc", "x") == [S, I]
         else:
-            assert tree.tick() is R
+            assert statuses(tree, "rc") == [R]
+    assert leaf(tree, "x").ticks == 6
 
 
 def test_rate_controller_keeps_ticking_a_running_child() -> None:
@@ -157,3 +164,26 @@ def test_rate_controller_in_pipeline_returns_running_between_periods() -> None:
         clock.advance(0.1)
     assert plan.ticks == 2
     assert follow.ticks == 6
+
+
+def test_unbounded_repeat_yields_after_each_instant_cycle() -> None:
+    tree, _ = build('<Repeat num_cycles="-1"><Flag name="x"/></Repeat>')
+    x = leaf(tree, "x")
+    # Each tick: one cycle, then RUNNING (BT.CPP's yield), never an endless tick.
+    for expected_ticks in (1, 2, 3):
+        assert tree.tick() is R
+        assert x.ticks == expected_ticks
+    x.result = F
+    assert tree.tick() is F
+
+
+def test_unbounded_retry_yields_after_each_instant_failure() -> None:
+    tree, _ = build(
+        '<RetryUntilSuccessful num_attempts="-1"><Flag name="x"/></RetryUntilSuccessful>'
+    )
+    x = leaf(tree, "x")
+    x.result = F
+    assert [tree.tick() for _ in range(3)] == [R, R, R]
+    assert x.ticks == 3
+    x.result = S
+    assert tree.tick() is S

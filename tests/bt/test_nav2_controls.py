@@ -98,7 +98,7 @@ def test_recovery_success_after_one_retry_in_one_tick() -> None:
     a.queue = [F, S]
     b.result = S
     assert tree.tick() is S
-    assert statuses(tree, "r", "a", "b") == [S, I, I]
+    assert statuses(tree, "r", "a", "b") == [I, I, I]  # finished root reset, as BT.CPP
     assert (a.ticks, b.ticks) == (3, 1)
 
 

@@ -2,8 +2,10 @@
 
 BT.CPP 4 returns RUNNING between two attempts of ``RetryUntilSuccessful`` /
 ``Repeat`` when the child finished within the tick, and relies on ``tickOnce()``
-re-ticking the tree at once; here the attempts loop within the same tick, which is
-what a ``tickOnce()`` call observes (docs/decisions.md, "BT engine").
+re-ticking the tree at once; here a bounded count loops within the same tick,
+which is what a ``tickOnce()`` call observes, while the unbounded count (-1) yields
+RUNNING after a child that started and finished in the same tick, as BT.CPP does,
+so that a tick always ends (docs/decisions.md, "BT engine").
 """
 
 from __future__ import annotations
@@ -81,6 +83,7 @@ class RetryUntilSuccessful(BtDecorator):
         attempts = int(self.get_input("num_attempts"))
         child = self.children[0]
         while self.try_count < attempts or attempts == -1:
+            previous = child.status
             yield from child.tick()
             status: Status = child.status
             if status is _S:
@@ -90,6 +93,8 @@ class RetryUntilSuccessful(BtDecorator):
                 return _R
             self.try_count += 1
             self.halt_child(0)
+            if attempts == -1 and previous is not _R:
+                return _R
         self.try_count = 0
         return _F
 
@@ -102,8 +107,8 @@ class Repeat(BtDecorator):
     """Run the child ``num_cycles`` times while it succeeds (-1 = forever).
 
     SUCCESS after ``num_cycles`` successes; FAILURE as soon as the child fails;
-    RUNNING while it runs. With -1 and a child that always succeeds at once, a single
-    tick would never end: such a child must return RUNNING at some point.
+    RUNNING while it runs. With -1, RUNNING also after each cycle that started and
+    ended within the tick (so the tick ends).
     """
 
     PORTS: ClassVar[tuple[Port, ...]] = (
@@ -122,6 +127,7 @@ class Repeat(BtDecorator):
         cycles = int(self.get_input("num_cycles"))
         child = self.children[0]
         while self.repeat_count < cycles or cycles == -1:
+            previous = child.status
             yield from child.tick()
             status: Status = child.status
             if status is _F:
@@ -131,6 +137,8 @@ class Repeat(BtDecorator):
                 return _R
             self.repeat_count += 1
             self.halt_child(0)
+            if cycles == -1 and previous is not _R:
+                return _R
         self.repeat_count = 0
         return _S
 

@@ -35,7 +35,7 @@ class TreeError(VinenavError):
         super().__init__(self._format())
 
     def _format(self) -> str:
-        where = self.file if self.file is not None else "<tree>"
+        where = " ".join(self.file.split()) if self.file is not None else "<tree>"
         if self.line is not None:
             where = f"{where}:{self.line}"
         if self.node_path:

@@ -33,8 +33,14 @@ _SUBTREE_RESERVED = frozenset({"ID", "name", "_autoremap"})
 
 
 def read_source(source: str | Path) -> tuple[str, str]:
-    """``(xml_text, file_label)`` for a path, a path string, or an XML string."""
-    if isinstance(source, str) and source.lstrip().startswith("<"):
+    """``(xml_text, file_label)`` for a path, a path string, or an XML string.
+
+    A string is XML text when it starts with ``<`` or holds a ``<`` or a line break
+    (no tree file name does).
+    """
+    if isinstance(source, str) and (
+        source.lstrip().startswith("<") or "<" in source or "\n" in source
+    ):
         return source, "<string>"
     path = Path(source)
     try:

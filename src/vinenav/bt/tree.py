@@ -65,7 +65,7 @@ class BtTree:
         self.tree_ids = tree_ids
         self.tick_count = 0
         self.trace: deque[TickRecord] = deque(maxlen=trace_limit)
-        self.nodes: tuple[BtNode, ...] = tuple(n for n in root.iterate() if isinstance(n, BtNode))
+        self.nodes: tuple[BtNode, ...] = tuple(_preorder(root))
         self._sink: list[tuple[BtNode, Status, Status]] = []
         for node in self.nodes:
             node._trace_sink = self._sink
@@ -85,15 +85,22 @@ class BtTree:
         self._context = context
 
     def tick(self) -> Status:
-        """Tick the root once; returns its status and appends to :attr:`trace`."""
+        """Tick the root once (BT.CPP ``tickExactlyOnce``); returns its status.
+
+        A root that finished is reset to INVALID (IDLE) afterwards, as BT.CPP does, so
+        the next tick starts a new activation. Appends to :attr:`trace`.
+        """
         context = self._context
         if context is None:
             raise TreeError("tick() before setup(context)", file=self.file, node_path=self.name)
-        for _ in self.root.tick():
+        root = self.root
+        for _ in root.tick():
             pass
+        status: Status = root.status
+        if status is not Status.RUNNING:
+            root.status = Status.INVALID  # BT.CPP tickRoot: a finished root is reset to IDLE
         self.tick_count += 1
         self._record(context.clock.now_s)
-        status: Status = self.root.status
         return status
 
     def halt(self) -> None:
@@ -124,6 +131,15 @@ class BtTree:
         lines = [f"{self.name}" + (f"  ({self.file})" if self.file else "")]
         _draw(self.root, "", True, lines, statuses)
         return "\n".join(lines)
+
+
+def _preorder(node: BtNode) -> list[BtNode]:
+    """``node`` and its descendants, parents before children (XML order)."""
+    found = [node]
+    for child in node.children:
+        if isinstance(child, BtNode):
+            found.extend(_preorder(child))
+    return found
 
 
 def _label(node: BtNode, statuses: bool) -> str:

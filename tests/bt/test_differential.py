@@ -1,0 +1,199 @@
+"""Differential test against BehaviorTree.CPP 4.8.2 (``behaviortreepy``).
+
+Hypothesis builds random trees of Sequence / Fallback / ReactiveSequence /
+ReactiveFallback / Inverter / Delay over scripted leaves; both engines tick each
+tree 30 times and must give identical root statuses and identical leaf start/halt
+traces. A leaf's k-th tick (counted over its whole life) returns ``script[k % n]``;
+BT.CPP runs it as a StatefulActionNode (onStart / onRunning / onHalted).
+
+Delay: BT.CPP's Delay uses a wall-clock timer thread, vinenav's the sim clock. Both
+trees use ``delay_msec="5"``, so the activation's first tick returns RUNNING in
+both (5 ms is far longer than one BT.CPP tick; with 0 ms its timer thread
+sometimes fires inside the tick). After a BT.CPP tick in which a Delay started,
+the test waits (``Tree.sleep``, woken by the timer's wake-up signal, then 1 ms for
+timers due in the same pass) until the timer has fired, while vinenav's sim clock
+advances 0.1 s per tick: the delay has then elapsed in both. Which ticks start a
+Delay is read from vinenav's trace; were it wrong, BT.CPP's timing would drift and
+the statuses would differ, so this cannot hide a mismatch. ``tick_exactly_once``
+keeps BT.CPP from re-ticking on the wake-up signal.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from vinenav.bt import BtContext, BtNode, Port, Status, default_registry, input_port, load_tree
+from vinenav.core.clock import Clock
+
+bt = pytest.importorskip("behaviortreepy")
+
+TICKS = 30
+DELAY_MS = 5
+COMPOSITES = ("Sequence", "Fallback", "ReactiveSequence", "ReactiveFallback")
+DECORATORS = ("Inverter", "Delay")
+_OURS = {"S": Status.SUCCESS, "F": Status.FAILURE, "R": Status.RUNNING}
+
+
+@dataclass
+class Leaf:
+    script: str
+
+
+@dataclass
+class Node:
+    tag: str
+    children: list[Leaf | Node] = field(default_factory=list)
+
+
+def _trees() -> st.SearchStrategy[Leaf | Node]:
+    leaf = st.text(alphabet="SFR", min_size=1, max_size=4).map(Leaf)
+
+    def extend(children: st.SearchStrategy[Leaf | Node]) -> st.SearchStrategy[Leaf | Node]:
+        composite = st.builds(
+            Node, st.sampled_from(COMPOSITES), st.lists(children, min_size=1, max_size=4)
+        )
+        decorator = st.builds(Node, st.sampled_from(DECORATORS), children.map(lambda c: [c]))
+        return composite | decorator
+
+    return st.recursive(leaf, extend, max_leaves=10)
+
+
+def _leaves(tree: Leaf | Node) -> list[Leaf]:
+    if isinstance(tree, Leaf):
+        return [tree]
+    return [leaf for child in tree.children for leaf in _leaves(child)]
+
+
+def _xml(tree: Leaf | Node, ours: bool, counter: list[int]) -> str:
+    if isinstance(tree, Leaf):
+        index = counter[0]
+        counter[0] += 1
+        if ours:
+            return f'<DiffLeaf name="L{index}" script="{tree.script}"/>'
+        return f'<L{index} name="L{index}"/>'
+    attrs = f' delay_msec="{DELAY_MS}"' if tree.tag == "Delay" else ""
+    inner = "".join(_xml(child, ours, counter) for child in tree.children)
+    return f"<{tree.tag}{attrs}>{inner}</{tree.tag}>"
+
+
+def _document(tree: Leaf | Node, ours: bool) -> str:
+    body = _xml(tree, ours, [0])
+    return f'<root BTCPP_format="4"><BehaviorTree ID="Main">{body}</BehaviorTree></root>'
+
+
+class DiffLeaf(BtNode):
+    """Scripted leaf logging start/halt into ``log`` (set by the test)."""
+
+    PORTS: ClassVar[tuple[Port, ...]] = (input_port("script", str),)
+
+    def __init__(self, name: str = "") -> None:
+        super().__init__(name)
+        self.count = 0
+        self.log: list[tuple[str, str]] = []
+
+    def initialise(self) -> None:
+        self.log.append(("start", self.name))
+
+    def update(self) -> Status:
+        script = str(self.get_input("script"))
+        status = _OURS[script[self.count % len(script)]]
+        self.count += 1
+        return status
+
+    def on_halt(self) -> None:
+        self.log.append(("halt", self.name))
+
+
+def _run_ours(tree: Leaf | Node) -> tuple[list[str], list[tuple[str, str]], set[int]]:
+    registry = default_registry()
+    registry.register(DiffLeaf)
+    loaded = load_tree(_document(tree, ours=True), registry)
+    clock = Clock()
+    loaded.setup(BtContext(clock=clock))
+    log: list[tuple[str, str]] = []
+    for node in loaded.nodes:
+        if isinstance(node, DiffLeaf):
+            node.log = log
+    statuses = []
+    for _ in range(TICKS):
+        statuses.append(loaded.tick().name)
+        clock.advance(0.1)
+    delays = {n.node_path for n in loaded.nodes if n.node_id() == "Delay"}
+    delay_ticks = {
+        record.tick
+        for record in loaded.trace
+        for change in record.changes
+        if change.node_path in delays
+        and change.previous is Status.INVALID
+        and change.current is Status.RUNNING
+    }
+    return statuses, log, delay_ticks
+
+
+_THEIRS = {"S": "SUCCESS", "F": "FAILURE", "R": "RUNNING"}
+
+
+def _run_btcpp(tree: Leaf | Node, delay_ticks: set[int]) -> tuple[list[str], list[tuple[str, str]]]:
+    factory = bt.BehaviorTreeFactory()
+    log: list[tuple[str, str]] = []
+    for index, leaf in enumerate(_leaves(tree)):
+        name = f"L{index}"
+        count = [0]
+
+        def step(_node: object, script: str = leaf.script, count: list[int] = count) -> object:
+            letter = script[count[0] % len(script)]
+            count[0] += 1
+            return getattr(bt.NodeStatus, _THEIRS[letter])
+
+        def start(node: object, name: str = name, step=step) -> object:  # type: ignore[no-untyped-def]
+            log.append(("start", name))
+            return step(node)
+
+        def halted(_node: object, name: str = name) -> None:
+            log.append(("halt", name))
+
+        factory.register_simple_stateful_action(name, start, step, halted)
+    loaded = factory.create_tree_from_text(_document(tree, ours=False))
+    statuses = []
+    for tick in range(1, TICKS + 1):
+        statuses.append(loaded.tick_exactly_once().name)
+        if tick in delay_ticks:
+            loaded.sleep(200)
+            time.sleep(0.001)
+    loaded.halt_tree()
+    return statuses, log
+
+
+@settings(
+    max_examples=250,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    derandomize=True,
+)
+@given(_trees())
+def test_same_statuses_and_leaf_traces_as_btcpp(tree: Leaf | Node) -> None:
+    ours_status, ours_log, delay_ticks = _run_ours(tree)
+    theirs_status, theirs_log = _run_btcpp(tree, delay_ticks)
+    assert ours_status == theirs_status
+    assert ours_log == theirs_log[: len(ours_log)]
+    # The final halt_tree() of BT.CPP only adds halts.
+    assert all(kind == "halt" for kind, _ in theirs_log[len(ours_log) :])
+
+
+def test_a_known_tree_matches() -> None:
+    tree = Node(
+        "ReactiveSequence",
+        [Leaf("SSF"), Node("Fallback", [Leaf("F"), Node("Delay", [Leaf("RRS")])]), Leaf("RS")],
+    )
+    ours = _run_ours(tree)
+    theirs = _run_btcpp(tree, ours[2])
+    assert ours[0] == theirs[0]
+    assert ours[1] == theirs[1][: len(ours[1])]
+    assert "RUNNING" in ours[0]
+    assert "FAILURE" in ours[0]

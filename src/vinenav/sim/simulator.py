@@ -171,6 +171,7 @@ class Simulator:
             self.true_twist = Twist()
             self._accel = (0.0, 0.0)
             self.odometry.update(0.0, 0.0, dt)
+            self._publish_true_tf(now_s)
             return
         cmd = self.command_at(last)
         v0, w0 = self.true_twist.linear_x_mps, self.true_twist.angular_z_radps

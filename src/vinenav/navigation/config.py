@@ -161,10 +161,11 @@ class PlannerConfig(ConfigModel):
         description="search budget in cells per leg; beyond it the leg times out (Smac2D)",
     )
     window_margin_m: float = Field(
-        1.0,
+        0.75,
         gt=0.0,
         le=100.0,
-        description="m, each leg is searched first in its start/goal box grown by this",
+        description="m, each leg is searched in its start/goal box grown by this (then 4x, "
+        "then the whole map)",
     )
     downsample_step_m: float = Field(
         0.1, ge=0.0, le=2.0, description="m, spacing of the returned path poses (0: every cell)"
@@ -173,8 +174,8 @@ class PlannerConfig(ConfigModel):
         0.3, ge=0.0, le=1.0, description="Smac smoother w_smooth (Humble 0.3)"
     )
     smooth_w_data: float = Field(0.2, ge=0.0, le=1.0, description="Smac smoother w_data")
-    smooth_iterations: int = Field(
-        50, ge=0, le=10_000, description="smoother sweeps (0 disables smoothing)"
+    smooth_path: bool = Field(
+        True, description="smooth each leg (the converged Smac smoother, endpoints fixed)"
     )
 
 

@@ -9,9 +9,9 @@ previous leg ended to the next goal. A move into cell ``c`` costs, as in Smac2D'
 with ``w = cost_travel_multiplier``. Cells of cost ≥ 253 (inscribed, lethal) are
 not traversable; unknown (255) is when ``allow_unknown``. The search is an exact
 Dijkstra (scipy.sparse.csgraph) over the leg's bounding box grown by
-``window_margin_m``, widened to the whole map when the box holds no path.
-The path is then smoothed like Smac's smoother (w_smooth, w_data), kept only if
-it stays out of inscribed cells, and resampled every ``downsample_step_m``.
+``window_margin_m``, then four times that, then the whole map while no path is
+found. The path is then smoothed like Smac's smoother (w_smooth, w_data), kept
+only if it stays out of inscribed cells, and resampled every ``downsample_step_m``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import solve_banded
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -36,6 +37,7 @@ from vinenav.navigation.errors import PlannerErrorCode, PlanningError
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
+_SQRT2 = math.sqrt(2.0)
 _OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
 
@@ -55,30 +57,49 @@ def traversable(costs: NDArray[np.uint8], *, allow_unknown: bool) -> NDArray[np.
     return ok
 
 
+def grid_edges(
+    costs: NDArray[np.uint8], *, cost_travel_multiplier: float, allow_unknown: bool
+) -> tuple[FloatArray, NDArray[np.int32]]:
+    """Out-edges of every cell, 8 per cell in offset order: (weights, destination ids).
+
+    Weight = Smac2D traversal cost; a move out of the grid, out of a
+    non-traversable cell or into one weighs ``inf``, which Dijkstra never relaxes.
+    """
+    ny, nx = costs.shape
+    ok = traversable(costs, allow_unknown=allow_unknown)
+    entry_pad = np.full((ny + 2, nx + 2), np.inf)
+    entry_pad[1:-1, 1:-1] = np.where(ok, cost_travel_multiplier * costs / MAX_NON_OBSTACLE, np.inf)
+    ids_pad = np.zeros((ny + 2, nx + 2), dtype=np.int32)
+    ids_pad[1:-1, 1:-1] = np.arange(ny * nx, dtype=np.int32).reshape(ny, nx)
+    dest = np.empty((ny, nx, 8), dtype=np.int32)
+    weight = np.empty((ny, nx, 8), dtype=np.float64)
+    for k, (dy, dx) in enumerate(_OFFSETS):
+        window = (slice(1 + dy, 1 + dy + ny), slice(1 + dx, 1 + dx + nx))
+        dest[:, :, k] = ids_pad[window]
+        weight[:, :, k] = entry_pad[window] + (_SQRT2 if dx and dy else 1.0)
+    weight[~ok] = np.inf
+    return weight.reshape(-1), dest.reshape(-1)
+
+
 def grid_graph(
     costs: NDArray[np.uint8], *, cost_travel_multiplier: float, allow_unknown: bool
 ) -> csr_matrix:
-    """Directed 8-connected graph of a cost grid, weights = Smac2D traversal cost.
+    """Directed 8-connected graph of a cost grid (CSR, see :func:`grid_edges`)."""
+    n = costs.size
+    weight, dest = grid_edges(
+        costs, cost_travel_multiplier=cost_travel_multiplier, allow_unknown=allow_unknown
+    )
+    indptr = np.arange(0, 8 * n + 1, 8, dtype=np.int32)
+    return csr_matrix((weight, dest, indptr), shape=(n, n))
 
-    Built straight in CSR form: each cell's (up to 8) out-edges in offset order.
-    """
-    ny, nx = costs.shape
-    ok = np.pad(traversable(costs, allow_unknown=allow_unknown), 1)
-    penalty = np.pad(cost_travel_multiplier * costs.astype(np.float64) / MAX_NON_OBSTACLE, 1)
-    ids = np.pad(np.arange(ny * nx, dtype=np.int32).reshape(ny, nx), 1)
-    dest = np.empty((ny, nx, 8), dtype=np.int32)
-    weight = np.empty((ny, nx, 8), dtype=np.float64)
-    valid = np.empty((ny, nx, 8), dtype=bool)
-    inner = ok[1:-1, 1:-1]
-    for k, (dy, dx) in enumerate(_OFFSETS):
-        window = (slice(1 + dy, 1 + dy + ny), slice(1 + dx, 1 + dx + nx))
-        step = math.sqrt(2.0) if dx and dy else 1.0
-        dest[:, :, k] = ids[window]
-        weight[:, :, k] = step + penalty[window]
-        valid[:, :, k] = inner & ok[window]
-    counts = valid.sum(axis=2).ravel()
-    indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
-    return csr_matrix((weight[valid], dest[valid], indptr), shape=(ny * nx, ny * nx))
+
+def _walk(pred: NDArray[np.int32], s: int, g: int) -> NDArray[np.intp]:
+    chain = [g]
+    node = g
+    while node != s:  # walks the path only, not the grid
+        node = int(pred[node])
+        chain.append(node)
+    return np.array(chain[::-1], dtype=np.intp)
 
 
 def shortest_grid_path(
@@ -91,30 +112,27 @@ def shortest_grid_path(
 ) -> GridPath | None:
     """Cheapest path between two cells ``(iy, ix)`` of a grid, or None if unreachable."""
     nx = costs.shape[1]
-    graph = grid_graph(
-        costs, cost_travel_multiplier=cost_travel_multiplier, allow_unknown=allow_unknown
-    )
     s = start[0] * nx + start[1]
     g = goal[0] * nx + goal[1]
     if s == g:
         return GridPath(np.array([start], dtype=np.intp), 0.0)
+    graph = grid_graph(
+        costs, cost_travel_multiplier=cost_travel_multiplier, allow_unknown=allow_unknown
+    )
     dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
     if not np.isfinite(dist[g]):
         return None
-    chain = [g]
-    node = g
-    while node != s:  # walks the path only, not the grid
-        node = int(pred[node])
-        chain.append(node)
-    flat = np.array(chain[::-1], dtype=np.intp)
-    cells = np.column_stack(np.divmod(flat, nx)).astype(np.intp)
+    cells = np.column_stack(np.divmod(_walk(pred, s, g), nx)).astype(np.intp)
     return GridPath(cells, float(dist[g]))
 
 
-def plan_leg(
+Window = tuple[int, int, int, int]
+
+
+def _leg_cells(
     costmap: Costmap2D, start_xy: FloatArray, goal_xy: FloatArray, config: PlannerConfig
-) -> GridPath:
-    """Cheapest path between two points of the costmap, cells in full-grid indices."""
+) -> tuple[IntArray, IntArray]:
+    """Cells ``(iy, ix)`` of a leg's start and goal, with the planner's error checks."""
     ix, iy, inside = costmap.world_to_map(np.vstack([start_xy, goal_xy]))
     if not inside[0]:
         raise PlanningError(PlannerErrorCode.START_OUTSIDE_MAP, "start is outside the costmap")
@@ -125,48 +143,135 @@ def plan_leg(
         raise PlanningError(PlannerErrorCode.START_OCCUPIED, "start is in an occupied cell")
     if not ok[1]:
         raise PlanningError(PlannerErrorCode.GOAL_OCCUPIED, "goal is in an occupied cell")
-    ny, nx = costmap.costs.shape
-    margin = math.ceil(config.window_margin_m / costmap.resolution_m)
-    windows = [
-        (
-            max(0, int(iy.min()) - margin),
-            min(ny, int(iy.max()) + margin + 1),
-            max(0, int(ix.min()) - margin),
-            min(nx, int(ix.max()) + margin + 1),
-        ),
-        (0, ny, 0, nx),
-    ]
-    for y0, y1, x0, x1 in windows:
-        if (y1 - y0) * (x1 - x0) > config.max_iterations:
-            raise PlanningError(
-                PlannerErrorCode.TIMEOUT,
-                f"search over {(y1 - y0) * (x1 - x0)} cells exceeds max_iterations "
-                f"{config.max_iterations}",
-            )
-        found = shortest_grid_path(
-            costmap.costs[y0:y1, x0:x1],
-            (int(iy[0]) - y0, int(ix[0]) - x0),
-            (int(iy[1]) - y0, int(ix[1]) - x0),
-            cost_travel_multiplier=config.cost_travel_multiplier,
-            allow_unknown=config.allow_unknown,
+    return iy, ix
+
+
+def _window(iy: IntArray, ix: IntArray, grow: int, shape: tuple[int, int]) -> Window:
+    ny, nx = shape
+    return (
+        max(0, int(iy.min()) - grow),
+        min(ny, int(iy.max()) + grow + 1),
+        max(0, int(ix.min()) - grow),
+        min(nx, int(ix.max()) + grow + 1),
+    )
+
+
+def _check_budget(window: Window, config: PlannerConfig) -> None:
+    y0, y1, x0, x1 = window
+    if (y1 - y0) * (x1 - x0) > config.max_iterations:
+        raise PlanningError(
+            PlannerErrorCode.TIMEOUT,
+            f"search over {(y1 - y0) * (x1 - x0)} cells exceeds max_iterations "
+            f"{config.max_iterations}",
         )
+
+
+def _search_in(
+    costmap: Costmap2D, window: Window, iy: IntArray, ix: IntArray, config: PlannerConfig
+) -> GridPath | None:
+    y0, y1, x0, x1 = window
+    found = shortest_grid_path(
+        costmap.costs[y0:y1, x0:x1],
+        (int(iy[0]) - y0, int(ix[0]) - x0),
+        (int(iy[1]) - y0, int(ix[1]) - x0),
+        cost_travel_multiplier=config.cost_travel_multiplier,
+        allow_unknown=config.allow_unknown,
+    )
+    if found is None:
+        return None
+    return GridPath(found.cells + np.array([y0, x0]), found.cost)
+
+
+def plan_leg(
+    costmap: Costmap2D, start_xy: FloatArray, goal_xy: FloatArray, config: PlannerConfig
+) -> GridPath:
+    """Cheapest path between two points of the costmap, cells in full-grid indices."""
+    iy, ix = _leg_cells(costmap, start_xy, goal_xy, config)
+    margin = math.ceil(config.window_margin_m / costmap.resolution_m)
+    shape = (costmap.size_y, costmap.size_x)
+    full = (0, shape[0], 0, shape[1])
+    for window in (_window(iy, ix, margin, shape), _window(iy, ix, 4 * margin, shape), full):
+        _check_budget(window, config)
+        found = _search_in(costmap, window, iy, ix, config)
         if found is not None:
-            return GridPath(found.cells + np.array([y0, x0]), found.cost)
-        if (y0, y1, x0, x1) == (0, ny, 0, nx):
+            return found
+        if window == full:
             break
     raise PlanningError(PlannerErrorCode.NO_VALID_PATH, "no collision-free path to the goal")
 
 
-def smooth_path(xy: FloatArray, *, w_smooth: float, w_data: float, iterations: int) -> FloatArray:
-    """Smac's gradient smoother, vectorised: endpoints fixed."""
-    out = xy.copy()
-    if len(xy) < 3:
-        return out
-    for _ in range(iterations):
-        inner = out[1:-1]
-        out[1:-1] = (
-            inner + w_data * (xy[1:-1] - inner) + w_smooth * (out[:-2] + out[2:] - 2.0 * inner)
+def plan_legs(costmap: Costmap2D, points: FloatArray, config: PlannerConfig) -> list[GridPath]:
+    """Cheapest paths between consecutive (N + 1, 2) points.
+
+    All legs are searched in one Dijkstra call over the block-diagonal graph of
+    their windows (one block per leg, so each search stays in its block); a leg
+    without a path in its window falls back to :func:`plan_leg`'s wider windows.
+    """
+    shape = (costmap.size_y, costmap.size_x)
+    margin = math.ceil(config.window_margin_m / costmap.resolution_m)
+    legs = [_leg_cells(costmap, points[i], points[i + 1], config) for i in range(len(points) - 1)]
+    windows = [_window(iy, ix, margin, shape) for iy, ix in legs]
+    for window in windows:
+        _check_budget(window, config)
+    weights, dests, sources, targets, offsets = [], [], [], [], []
+    offset = 0
+    for (iy, ix), (y0, y1, x0, x1) in zip(legs, windows, strict=True):
+        weight, dest = grid_edges(
+            costmap.costs[y0:y1, x0:x1],
+            cost_travel_multiplier=config.cost_travel_multiplier,
+            allow_unknown=config.allow_unknown,
         )
+        w = x1 - x0
+        weights.append(weight)
+        dests.append(dest + offset)
+        sources.append(offset + (int(iy[0]) - y0) * w + int(ix[0]) - x0)
+        targets.append(offset + (int(iy[1]) - y0) * w + int(ix[1]) - x0)
+        offsets.append(offset)
+        offset += (y1 - y0) * w
+    graph = csr_matrix(
+        (
+            np.concatenate(weights),
+            np.concatenate(dests),
+            np.arange(0, 8 * offset + 1, 8, dtype=np.int32),
+        ),
+        shape=(offset, offset),
+    )
+    dist, pred = dijkstra(graph, directed=True, indices=sources, return_predecessors=True)
+    out: list[GridPath] = []
+    for k, ((iy, ix), (y0, _y1, x0, x1)) in enumerate(zip(legs, windows, strict=True)):
+        s, g = sources[k], targets[k]
+        if s == g:
+            out.append(GridPath(np.array([[iy[0], ix[0]]], dtype=np.intp), 0.0))
+        elif np.isfinite(dist[k, g]):
+            local = _walk(pred[k], s, g) - offsets[k]
+            cells = np.column_stack(np.divmod(local, x1 - x0)) + np.array([y0, x0])
+            out.append(GridPath(cells.astype(np.intp), float(dist[k, g])))
+        else:
+            out.append(plan_leg(costmap, points[k], points[k + 1], config))
+    return out
+
+
+def smooth_path(xy: FloatArray, *, w_smooth: float, w_data: float) -> FloatArray:
+    """The converged result of Smac's gradient smoother, endpoints fixed.
+
+    Smac iterates ``y += w_data (x − y) + w_smooth (y[i−1] + y[i+1] − 2 y)`` until
+    the change vanishes; its fixed point solves the tridiagonal system
+    ``(w_data + 2 w_smooth) y_i − w_smooth (y_{i−1} + y_{i+1}) = w_data x_i``,
+    solved here directly.
+    """
+    n = len(xy)
+    if n < 3 or w_smooth <= 0.0:
+        return xy.copy()
+    m = n - 2
+    ab = np.zeros((3, m))
+    ab[0, 1:] = -w_smooth
+    ab[1, :] = w_data + 2.0 * w_smooth
+    ab[2, :-1] = -w_smooth
+    rhs = w_data * xy[1:-1].copy()
+    rhs[0] += w_smooth * xy[0]
+    rhs[-1] += w_smooth * xy[-1]
+    out = xy.copy()
+    out[1:-1] = solve_banded((1, 1), ab, rhs)
     return out
 
 
@@ -204,19 +309,14 @@ def plan_through_poses(
     pieces: list[FloatArray] = []
     total = 0.0
     current = np.asarray(start_xy, dtype=np.float64)[:2]
-    for goal in goals:
-        leg = plan_leg(costmap, current, goal[:2], config)
+    points = np.vstack([current, goals[:, :2]])
+    for goal, leg in zip(goals, plan_legs(costmap, points, config), strict=True):
         total += leg.cost
         xy = costmap.map_to_world(leg.cells[:, 1], leg.cells[:, 0])
         xy[0] = current
         xy[-1] = goal[:2]
-        if config.smooth_iterations > 0 and len(xy) > 2:
-            smoothed = smooth_path(
-                xy,
-                w_smooth=config.smooth_w_smooth,
-                w_data=config.smooth_w_data,
-                iterations=config.smooth_iterations,
-            )
+        if config.smooth_path and len(xy) > 2:
+            smoothed = smooth_path(xy, w_smooth=config.smooth_w_smooth, w_data=config.smooth_w_data)
             cost = costmap.cost_at(smoothed)
             if traversable(cost, allow_unknown=config.allow_unknown).all():
                 xy = smoothed

@@ -270,7 +270,7 @@ def comparison_figure(
         ("center_deviation_m", "mean deviation from centre (m)", "center_deviation_mean_m"),
     )
     x = np.arange(len(scenarios), dtype=np.float64)
-    width = 0.8 / max(len(algorithms), 1)
+    width = min(0.3, 0.8 / max(len(algorithms), 1))
     for ax, (key, label, pub_key) in zip(axes.flat, panels, strict=True):
         for k, algo in enumerate(algorithms):
             vals, lo, hi = [], [], []
@@ -311,12 +311,15 @@ def comparison_figure(
                     lw=2,
                     label=f"thesis {algorithm_label(algo)} (standard)",
                 )
-                ax.legend(fontsize=7, loc="lower left")
         ax.set_xticks(x, scenarios)
         ax.set_ylabel(label)
         ax.set_xlabel("scenario")
     axes.flat[0].set_ylim(0.0, 110.0)
-    axes.flat[0].legend(fontsize=7, loc="lower left")
+    legend: dict[str, Any] = {}
+    for ax in axes.flat:
+        for handle, text in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(text, handle)
+    fig.legend(list(legend.values()), list(legend), loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle(title)
     return fig
 

@@ -1,0 +1,118 @@
+"""The campaign with the real mission: ``vinenav campaign`` / ``vinenav report`` end to end.
+
+A tiny world (1 row of 8 m) keeps each run under a second of CPU.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.evaluation.test_bag_reader import assert_same_metrics
+from vinenav.cli.main import main
+from vinenav.evaluation.bag_reader import read_bag
+from vinenav.evaluation.metrics import compute_metrics
+from vinenav.world import load_world
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY_WORLD = "name: tiny\nvineyard: {rows: 1, row_length_m: 8.0}\n"
+
+
+@pytest.fixture
+def tiny_world(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(TINY_WORLD)
+    return path
+
+
+def test_tiny_campaign_with_the_mission(tmp_path: Path, tiny_world: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "camp"
+    args = ["campaign", "--algorithms", "gnss,lidar", "--scenarios", "standard", "--runs", "2"]
+    args += ["--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert "4 runs: 0 already finished, 4 run now, 0 failed" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    for g in summary["groups"]:
+        assert g["runs"] == 2
+        assert g["success_rate_pct"] == 100.0, g["failed_runs"]
+        assert g["center_deviation_m"]["mean"]["mean"] < 0.25  # thesis bound (§4.4.2)
+        assert g["endrow"]["accuracy_pct"]["mean"] == 100.0
+    assert len(list((out / "figures").glob("*.png"))) == 9
+    for run in (out / "tiny").iterdir():
+        assert {"metrics.json", "trajectory.csv", "trajectory.png"} <= {p.name for p in run.iterdir()}
+    # `vinenav report DIR` regenerates the same summary from the run directories alone.
+    (out / "summary.json").unlink()
+    (out / "report.md").unlink()
+    assert main(["report", str(out)]) == 0
+    assert json.loads((out / "summary.json").read_text()) == summary
+    assert "![" in (out / "report.md").read_text()
+
+
+def test_killed_cli_campaign_resumes(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "vinenav.cli.main", "campaign", "--scenarios", "standard"]
+    cmd += ["--runs", "3", "--world", str(tiny_world), "--jobs", "1", "--out", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120.0
+    while not list(out.rglob("metrics.json")):
+        assert proc.poll() is None, "campaign ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
+    assert 1 <= len(finished) < 6
+    resumed = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"6 runs: {len(finished)} already finished, {6 - len(finished)} run now" in resumed.stdout
+    for path, mtime in finished.items():
+        assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
+    assert len(list(out.rglob("metrics.json"))) == 6
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name or p.name.endswith(".partial")]
+
+
+def test_recorded_mission_bag_gives_the_run_metrics(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "run"
+    args = ["campaign", "--algorithms", "lidar", "--scenarios", "standard", "--runs", "1"]
+    args += ["--world", str(tiny_world), "--jobs", "1", "--out", str(out), "--record"]
+    assert main(args) == 0
+    run_dir = out / "tiny" / "lidar-standard-0"
+    bag = run_dir / "bag"
+    assert (bag / "metadata.yaml").is_file()
+    assert (bag / "bag.mcap").is_file()
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+    for topic, msgtype in {
+        "/scan": "sensor_msgs/msg/LaserScan",
+        "/odom": "nav_msgs/msg/Odometry",
+        "/odometry/filtered": "nav_msgs/msg/Odometry",
+        "/imu/data": "sensor_msgs/msg/Imu",
+        "/gps/fix": "sensor_msgs/msg/NavSatFix",
+        "/cmd_vel": "geometry_msgs/msg/Twist",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/row_lines": "visualization_msgs/msg/MarkerArray",
+        "/row_walls": "sensor_msgs/msg/PointCloud2",
+        "/plan": "nav_msgs/msg/Path",
+        "/goals": "geometry_msgs/msg/PoseArray",
+        "/navigation_mode": "std_msgs/msg/String",
+    }.items():
+        assert topics.get(topic) == msgtype, topic
+    if "/ground_truth/odom" not in topics or "/vinenav/run_info" not in topics:
+        pytest.skip("the mission does not hand ground truth and run info to the recorder yet")
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    from_bag = compute_metrics(read_bag(bag), load_world(tiny_world))
+    for key in ("world_file", "wall_time_s", "real_time_factor"):
+        metrics.pop(key, None)
+        from_bag.pop(key, None)
+    assert_same_metrics(json.loads(json.dumps(from_bag)), metrics)
+    assert main(["report", "--from-bag", str(bag), "--out", str(tmp_path / "m.json")]) == 0

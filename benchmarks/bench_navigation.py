@@ -96,7 +96,6 @@ def _costmap_update_s() -> tuple[float, float]:
         core.local_costmap.update_scan(scan, T_local)
         core.local_costmap.update_costs()
 
-    noise = np.random.default_rng(0)
     scans = []
     for _ in range(8):  # fresh noise each time, so the global map really changes
         sim.publish_scan(executor.clock.now_s)
@@ -109,7 +108,6 @@ def _costmap_update_s() -> tuple[float, float]:
         core.global_costmap.update_scan(s, T_global)
         core.global_costmap.update_costs()
 
-    del noise
     return median_s(local_update, repeat=300), median_s(global_update, repeat=100)
 
 

@@ -1,0 +1,180 @@
+"""The NavBT leaves tick by tick, on a NavigationCore without a simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vinenav.bt import BtContext, BtTree, Status, default_registry, load_tree
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, PoseStamped, String
+from vinenav.core.tf import TfBuffer
+from vinenav.navigation import DEFAULT_NAV_TREE, NavigatorConfig, PlannerErrorCode, register_nodes
+from vinenav.navigation.costmap import LETHAL_OBSTACLE
+from vinenav.navigation.services import NavigationCore
+
+S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+
+
+class Bench:
+    """Clock, TF (map → odom → base_link), bus and a core the leaves act on."""
+
+    def __init__(self, robot: Pose2D | None = None) -> None:
+        self.clock, self.bus, self.tf = Clock(), Bus(), TfBuffer()
+        self.tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
+        self.move(robot or Pose2D())
+        self.core = NavigationCore(
+            self.bus, self.tf, self.clock, NavigatorConfig(), global_frame="map"
+        )
+
+    def move(self, robot: Pose2D) -> None:
+        self.tf.set_transform("odom", "base_link", robot, self.clock.now_s)
+
+    def tree(self, body: str) -> BtTree:
+        registry = default_registry()
+        register_nodes(registry)
+        xml = f'<root BTCPP_format="4"><BehaviorTree ID="T">{body}</BehaviorTree></root>'
+        tree = load_tree(xml, registry)
+        tree.setup(BtContext.of(self.clock, self.core, blackboard=tree.blackboard))
+        return tree
+
+
+def goals(*xy: tuple[float, float]) -> list[PoseStamped]:
+    return [PoseStamped(Header(0.0, "map"), Pose2D(x, y, 0.0)) for x, y in xy]
+
+
+def test_default_tree_loads_with_every_nav2_leaf() -> None:
+    bench = Bench()
+    registry = default_registry()
+    register_nodes(registry)
+    tree = load_tree(DEFAULT_NAV_TREE, registry)
+    ids = {type(n).node_id() for n in tree.nodes}
+    assert {
+        "RecoveryNode",
+        "PipelineSequence",
+        "RateController",
+        "ReactiveFallback",
+        "RoundRobin",
+        "ControllerSelector",
+        "PlannerSelector",
+        "RemovePassedGoals",
+        "ComputePathThroughPoses",
+        "FollowPath",
+        "ClearEntireCostmap",
+        "GoalUpdated",
+        "Spin",
+        "Wait",
+        "BackUp",
+        "IsStuck",
+        "DriveOnHeading",
+    } <= ids
+    assert bench.core.global_frame == "map"
+
+
+def test_remove_passed_goals_keeps_the_last_one() -> None:
+    bench = Bench(Pose2D(0.5, 0.0))
+    tree = bench.tree(
+        '<RemovePassedGoals input_goals="{goals}" output_goals="{goals}" radius="0.7"/>'
+    )
+    tree.blackboard.set("goals", goals((0.8, 0.0), (1.0, 0.2), (3.0, 0.0)))
+    assert tree.tick() is S
+    assert [g.pose.x_m for g in tree.blackboard.get("goals")] == [3.0]
+    bench.move(Pose2D(3.0, 0.1))
+    assert tree.tick() is S
+    assert [g.pose.x_m for g in tree.blackboard.get("goals")] == [3.0]
+
+
+def test_goal_updated_per_tick() -> None:
+    bench = Bench()
+    tree = bench.tree("<GoalUpdated/>")
+    tree.blackboard.set("goals", goals((1.0, 0.0)))
+    # tick  goals            status
+    # 1.    [(1,0)]          F  (first look)
+    # 2.    [(1,0)] (copy)   F  (same values)
+    # 3.    [(2,0)]          S
+    # 4.    [(2,0)]          F
+    assert tree.tick() is F
+    tree.blackboard.set("goals", goals((1.0, 0.0)))
+    assert tree.tick() is F
+    tree.blackboard.set("goals", goals((2.0, 0.0)))
+    assert tree.tick() is S
+    assert tree.tick() is F
+
+
+def test_wait_runs_on_the_sim_clock() -> None:
+    bench = Bench()
+    tree = bench.tree('<Wait wait_duration="0.25"/>')
+    # t (s)  status
+    # 0.0    R
+    # 0.1    R
+    # 0.2    R
+    # 0.3    S
+    statuses = []
+    for _ in range(4):
+        statuses.append(tree.tick())
+        bench.clock.advance(0.1)
+    assert statuses == [R, R, R, S]
+    assert bench.core.number_of_recoveries == 1
+
+
+def test_clear_entire_costmap_clears_only_the_named_map() -> None:
+    bench = Bench()
+    bench.core.local_costmap.costmap.costs[10, 10] = LETHAL_OBSTACLE
+    bench.core.global_costmap.costmap.costs[10, 10] = LETHAL_OBSTACLE
+    tree = bench.tree(
+        '<ClearEntireCostmap service_name="local_costmap/clear_entirely_local_costmap"/>'
+    )
+    assert tree.tick() is S
+    assert not bench.core.local_costmap.costmap.costs.any()
+    assert bench.core.global_costmap.costmap.costs[10, 10] == LETHAL_OBSTACLE
+
+
+def test_compute_path_through_poses_success_then_goal_occupied() -> None:
+    bench = Bench()
+    tree = bench.tree(
+        '<ComputePathThroughPoses goals="{goals}" path="{path}" error_code_id="{code}"/>'
+    )
+    tree.blackboard.set("goals", goals((2.0, 0.0), (2.0, 2.0)))
+    assert tree.tick() is S
+    path = tree.blackboard.get("path")
+    assert path.header.frame_id == "map"
+    assert np.allclose(path.poses[-1, :2], [2.0, 2.0])
+    assert bench.bus.latest("/plan", type(path)) is path
+    gc = bench.core.global_costmap.costmap
+    ix, iy, _ = gc.world_to_map(np.array([[2.0, 2.0]]))
+    gc.costs[iy[0], ix[0]] = LETHAL_OBSTACLE
+    assert tree.tick() is F
+    assert tree.blackboard.get("code") == PlannerErrorCode.GOAL_OCCUPIED
+    assert bench.core.last_error[0] == PlannerErrorCode.GOAL_OCCUPIED
+
+
+@pytest.mark.parametrize(("published", "expected"), [(None, "GridBased"), ("Other", "Other")])
+def test_planner_selector(published: str | None, expected: str) -> None:
+    bench = Bench()
+    if published is not None:
+        bench.bus.publish("/planner_selector", String(published))
+    tree = bench.tree('<PlannerSelector selected_planner="{p}" default_planner="GridBased"/>')
+    assert tree.tick() is S
+    assert tree.blackboard.get("p") == expected
+
+
+def test_is_stuck_after_the_progress_window() -> None:
+    bench = Bench()
+    tree = bench.tree("<IsStuck/>")
+    # t (s)   moved     status
+    # 0..9    0.1 m     F  (window not full yet)
+    # 10      0.1 m     S  (less than 0.5 m in 10 s)
+    # 11      +0.6 m    F
+    for k in range(10):
+        bench.move(Pose2D(0.01 * k, 0.0))
+        bench.core.observe_pose(bench.clock.now_s)
+        assert tree.tick() is F
+        bench.clock.advance(1.0)
+    bench.core.observe_pose(bench.clock.now_s)
+    assert tree.tick() is S
+    bench.clock.advance(1.0)
+    bench.move(Pose2D(0.7, 0.0))
+    bench.core.observe_pose(bench.clock.now_s)
+    assert tree.tick() is F

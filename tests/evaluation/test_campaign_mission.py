@@ -32,7 +32,9 @@ def tiny_world(tmp_path: Path) -> Path:
     return path
 
 
-def test_tiny_campaign_with_the_mission(tmp_path: Path, tiny_world: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_tiny_campaign_with_the_mission(
+    tmp_path: Path, tiny_world: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "camp"
     args = ["campaign", "--algorithms", "gnss,lidar", "--scenarios", "standard", "--runs", "2"]
     args += ["--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
@@ -47,7 +49,9 @@ def test_tiny_campaign_with_the_mission(tmp_path: Path, tiny_world: Path, capsys
         assert g["endrow"]["accuracy_pct"]["mean"] == 100.0
     assert len(list((out / "figures").glob("*.png"))) == 9
     for run in (out / "tiny").iterdir():
-        assert {"metrics.json", "trajectory.csv", "trajectory.png"} <= {p.name for p in run.iterdir()}
+        assert {"metrics.json", "trajectory.csv", "trajectory.png"} <= {
+            p.name for p in run.iterdir()
+        }
     # `vinenav report DIR` regenerates the same summary from the run directories alone.
     (out / "summary.json").unlink()
     (out / "report.md").unlink()
@@ -72,7 +76,9 @@ def test_killed_cli_campaign_resumes(tmp_path: Path, tiny_world: Path) -> None:
     assert 1 <= len(finished) < 6
     resumed = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"6 runs: {len(finished)} already finished, {6 - len(finished)} run now" in resumed.stdout
+    assert (
+        f"6 runs: {len(finished)} already finished, {6 - len(finished)} run now" in resumed.stdout
+    )
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
     assert len(list(out.rglob("metrics.json"))) == 6

@@ -155,6 +155,7 @@ class _Builder:
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise self.error(f"unknown node ID {node_id!r}{hint}", element, path)
         node = cls(name=name)
+        node.xml_tag = node_id
         node.node_path = path
         node.source_file = self.document.file
         node.source_line = element.line

@@ -147,6 +147,8 @@ class BtNode(py_trees.behaviour.Behaviour):
         self._given: tuple[str, ...] = ()
         self._blackboard: Blackboard | None = None
         self._context: BtContext | None = None
+        #: The XML tag this node was loaded as (its registry ID).
+        self.xml_tag: str = self.node_id()
         #: ``Tree/Parent/Node`` path, set by the loader.
         self.node_path: str = self.name
         #: XML file and line the node was loaded from (``None`` when built in Python).

@@ -143,7 +143,7 @@ def _preorder(node: BtNode) -> list[BtNode]:
 
 
 def _label(node: BtNode, statuses: bool) -> str:
-    node_id = node.node_id()
+    node_id = node.xml_tag
     if node.KIND is NodeKind.SUBTREE:
         tree_id = getattr(node, "tree_id", "")
         text = f"SubTree {tree_id}" + (f' "{node.name}"' if node.name != tree_id else "")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -80,3 +81,25 @@ def _origin() -> tuple[Any, Any]:
     from vinenav.core.messages import Twist
 
     return Pose2D(0.0, 0.0, math.pi / 4), Twist()
+
+
+def test_report_from_bag_cli_writes_the_run_metrics(
+    world: World, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from vinenav.cli.main import main
+
+    record = scripted_record(world, algorithm="lidar", seed=2)
+    bag = record_to_bag(record, tmp_path / "bag")
+    out = tmp_path / "from_bag.json"
+    assert main(["report", "--from-bag", str(bag), "--out", str(out)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    written = json.loads(out.read_text())
+    assert printed == written
+    assert_same_metrics(written, json.loads(json.dumps(compute_metrics(record, world))))
+
+
+def test_report_cli_needs_a_directory_or_a_bag(capsys: pytest.CaptureFixture[str]) -> None:
+    from vinenav.cli.main import main
+
+    assert main(["report"]) == 2
+    assert "give a campaign directory or --from-bag BAG" in capsys.readouterr().err

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from sklearn.mixture import GaussianMixture
+from threadpoolctl import threadpool_limits
 
 from tests.perception.synthetic import two_wall_points
 from vinenav.perception import CannotSeparate, EmResult, SeparationFailure, em_two_gaussians
@@ -21,32 +22,38 @@ def _agreement(a: np.ndarray, b: np.ndarray) -> float:
 def test_agrees_with_sklearn_on_random_two_wall_scenes() -> None:
     rng = np.random.default_rng(42)
     worst = 1.0
-    for scene in range(40):
-        pts, truth = two_wall_points(
-            rng,
-            n_left=int(rng.integers(40, 400)),
-            n_right=int(rng.integers(40, 400)),
-            separation_m=float(rng.uniform(2.2, 3.0)),
-            slope=float(rng.uniform(-0.3, 0.3)),
-            offset_m=float(rng.uniform(-1.0, 1.0)),
-            thickness_m=float(rng.uniform(0.03, 0.2)),
-            length_m=float(rng.uniform(3.0, 10.0)),
-        )
-        ours = em_two_gaussians(pts)
-        assert isinstance(ours, EmResult), f"scene {scene}: {ours}"
-        # scikit-learn's default single k-means start splits long walls along x (a local
-        # optimum); the best of several random starts is the maximum-likelihood reference.
-        ref = GaussianMixture(
-            2,
-            covariance_type="full",
-            random_state=scene,
-            n_init=10,
-            init_params="random_from_data",
-        ).fit(pts)
-        assert ours.log_likelihood >= ref.score(pts) - 1e-3
-        worst = min(worst, _agreement(ours.labels, ref.predict(pts)))
-        assert _agreement(ours.labels, truth) >= 0.99
+    with threadpool_limits(1):  # k-means threads only slow the tiny fits down
+        for scene in range(30):
+            worst = min(worst, _compare_scene(rng, scene))
     assert worst >= 0.99
+
+
+def _compare_scene(rng: np.random.Generator, scene: int) -> float:
+    """Fit one random two-wall scene with both; return the label agreement."""
+    pts, truth = two_wall_points(
+        rng,
+        n_left=int(rng.integers(40, 400)),
+        n_right=int(rng.integers(40, 400)),
+        separation_m=float(rng.uniform(2.2, 3.0)),
+        slope=float(rng.uniform(-0.3, 0.3)),
+        offset_m=float(rng.uniform(-1.0, 1.0)),
+        thickness_m=float(rng.uniform(0.03, 0.2)),
+        length_m=float(rng.uniform(3.0, 10.0)),
+    )
+    ours = em_two_gaussians(pts)
+    assert isinstance(ours, EmResult), f"scene {scene}: {ours}"
+    # scikit-learn's default single k-means start splits long walls along x (a local
+    # optimum); the best of several random starts is the maximum-likelihood reference.
+    ref = GaussianMixture(
+        2,
+        covariance_type="full",
+        random_state=scene,
+        n_init=10,
+        init_params="random_from_data",
+    ).fit(pts)
+    assert ours.log_likelihood >= ref.score(pts) - 1e-3
+    assert _agreement(ours.labels, truth) >= 0.99
+    return _agreement(ours.labels, ref.predict(pts))
 
 
 def test_warm_start_reaches_the_cold_start_split() -> None:

@@ -75,6 +75,9 @@ class RowLinesFilterConfig(ConfigModel):
     decay_lambda: float = Field(
         0.3, gt=0.0, le=50.0, description="λ, exponential decay constant (eq. 3.1), 1/sample"
     )
+    max_heading_to_robot_rad: float = Field(
+        0.5, gt=0.0, le=1.6, description="rad, reject a line crossing the robot's heading more"
+    )
     gate_slope_rad: float = Field(
         0.15, gt=0.0, le=1.6, description="rad, reject a line whose heading differs more"
     )
@@ -99,10 +102,17 @@ class EndOfRowConfig(ConfigModel):
         0.35, gt=0.0, le=1.6, description="rad, new line heading vs the average (§3.4.4)"
     )
     deviation_scans: int = Field(
-        3, ge=1, le=1000, description="consecutive deviating scans that declare the end"
+        5, ge=1, le=1000, description="consecutive deviating scans that declare the end"
     )
     missing_line_is_deviation: bool = Field(
-        True, description="a scan without both walls counts as a deviating scan"
+        True, description="a wall missing from a scan counts as a deviating wall"
+    )
+    min_deviating_walls: int = Field(
+        2,
+        ge=1,
+        le=2,
+        description="walls that must deviate (or be missing) for a deviating scan; 2 keeps "
+        "one wall's missing last plants from ending the row early",
     )
     x_end_threshold_m: float = Field(
         0.6, gt=0.0, le=20.0, description="m, robot x within this of the averaged x_max (§3.4.4)"
@@ -127,6 +137,12 @@ class PerceptionConfig(ConfigModel):
         default_factory=EndOfRowConfig, description="end-of-row detection"
     )
     warm_start: bool = Field(True, description="start EM from the previous scan's mixture")
+    min_side_purity: float = Field(
+        0.9,
+        ge=0.5,
+        le=1.0,
+        description="share of a cluster's points on one side of the robot for a valid split",
+    )
 
     @model_validator(mode="after")
     def _one_box_frame(self) -> PerceptionConfig:

@@ -3,6 +3,12 @@
     scan ─► box filter chain (base_link) ─► projection (nav frame) ─► EM (2 Gaussians)
          ─► least-squares line per cluster ─► left/right by side of the robot ─► RowLines
 
+EM starts from the previous scan's mixture (warm start); a split is valid only when
+each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and
+the two sides differ (two walls, one on each side). An invalid warm result is retried
+from the split by side of the robot, then from EM's own cold start; if none is valid
+the scan gives no lines (which §3.4.4 reads as a deviation near a row end).
+
 ``RowLineDetector.detect`` is what ``ClusteringNodeAction`` calls on each scan; the
 EMA (:class:`RowLinesFilter`) and the end-of-row test (:class:`EndOfRowDetector`) are
 separate so that the BT nodes of §3.2.2/§3.4.4 can own them.
@@ -10,11 +16,22 @@ separate so that the BT nodes of §3.2.2/§3.4.4 can own them.
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, RowLine, RowLines
 from vinenav.perception.box_filter import box_filter_chain
 from vinenav.perception.config import PerceptionConfig
-from vinenav.perception.em import CannotSeparate, EmResult, em_two_gaussians
+from vinenav.perception.em import (
+    CannotSeparate,
+    EmResult,
+    IntArray,
+    Mixture,
+    SeparationFailure,
+    em_two_gaussians,
+)
 from vinenav.perception.line_fit import assign_sides, fit_line
 from vinenav.perception.projection import FloatArray, scan_to_points
 
@@ -51,12 +68,10 @@ class RowLineDetector:
         filtered = box_filter_chain(scan, T_box_laser, self.config.boxes)
         points = scan_to_points(filtered, T_nav_laser)
         self.last_points = points
-        init = self.last_em if self.config.warm_start else None
-        result = em_two_gaussians(
-            points, init if isinstance(init, EmResult) else None, config=self.config.em
-        )
-        self.last_em = result
         header = Header(scan.header.stamp_s, frame_id)
+        lateral = lateral_offsets_m(points, robot_pose_in_nav)
+        result = self._cluster(points, lateral)
+        self.last_em = result
         if isinstance(result, CannotSeparate):
             return RowLines(header, None, None)
         lines: list[RowLine] = []
@@ -66,3 +81,70 @@ class RowLineDetector:
                 lines.append(line)
         left, right = assign_sides(lines, robot_pose_in_nav)
         return RowLines(header, left, right)
+
+    def _cluster(self, points: FloatArray, lateral: FloatArray) -> EmResult | CannotSeparate:
+        """EM from the warm start, else the side split, else cold; first valid split wins."""
+        cfg = self.config
+        inits: list[Mixture | EmResult | None] = []
+        if cfg.warm_start and isinstance(self.last_em, EmResult):
+            inits.append(self.last_em)
+        side = side_split_init(points, lateral, cfg.em.reg_covar_m2)
+        if side is not None:
+            inits.append(side)
+        inits.append(None)
+        outcome: EmResult | CannotSeparate = CannotSeparate(SeparationFailure.TOO_FEW_POINTS)
+        for init in inits:
+            outcome = em_two_gaussians(points, init, config=cfg.em)
+            if isinstance(outcome, CannotSeparate):
+                if outcome.reason in _HOPELESS:
+                    return outcome
+                continue
+            if split_is_valid(outcome.labels, lateral, cfg.min_side_purity):
+                return outcome
+            outcome = CannotSeparate(
+                SeparationFailure.MIXED_SIDES, "clusters do not lie one on each side"
+            )
+        return outcome
+
+
+_HOPELESS = (
+    SeparationFailure.BAD_SHAPE,
+    SeparationFailure.TOO_FEW_POINTS,
+    SeparationFailure.NON_FINITE,
+    SeparationFailure.COLLINEAR,
+)
+
+
+def lateral_offsets_m(points: FloatArray, robot_pose: Pose2D) -> FloatArray:
+    """Signed offset (m) of each point from the robot's heading line, + on its left."""
+    c, s = math.cos(robot_pose.yaw_rad), math.sin(robot_pose.yaw_rad)
+    return np.asarray(-s * (points[:, 0] - robot_pose.x_m) + c * (points[:, 1] - robot_pose.y_m))
+
+
+def side_split_init(points: FloatArray, lateral: FloatArray, reg_covar_m2: float) -> Mixture | None:
+    """Mixture of the points left and right of the robot (None if a side has < 3 points)."""
+    left = lateral > 0.0
+    groups = (points[left], points[~left])
+    if min(len(g) for g in groups) < 3:
+        return None
+    means = np.array([g.mean(axis=0) for g in groups])
+    covs = np.array([np.cov(g.T, bias=True) + reg_covar_m2 * np.eye(2) for g in groups])
+    weights = np.array([len(g) for g in groups], dtype=np.float64) / len(points)
+    return Mixture(means, covs, weights)
+
+
+def split_is_valid(labels: IntArray, lateral: FloatArray, min_purity: float) -> bool:
+    """True when each cluster is ≥ ``min_purity`` on one side and the two sides differ."""
+    sides = []
+    for k in (0, 1):
+        members = lateral[labels == k]
+        if len(members) == 0:
+            return False
+        left_share = float(np.count_nonzero(members > 0.0)) / len(members)
+        if left_share >= min_purity:
+            sides.append(1)
+        elif left_share <= 1.0 - min_purity:
+            sides.append(-1)
+        else:
+            return False
+    return sides[0] != sides[1]

@@ -52,6 +52,8 @@ class SeparationFailure(Enum):
     """A component kept fewer than ``EmConfig.min_component_points`` points."""
     NOT_CONVERGED = "not_converged"
     """The log-likelihood still moved after ``EmConfig.max_iterations`` iterations."""
+    MIXED_SIDES = "mixed_sides"
+    """(Row-line detector) the clusters do not lie one on each side of the robot."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,8 +5,9 @@ Two metrics, either of which ends the row:
 1. **Slope deviation** — the slope of a newly detected line deviates from the averaged
    slope beyond ``slope_deviation_rad`` (compared as headings atan m), a sign that the
    clustering could not segment the walls, which happens when too few points are left
-   near the end of a row. It must hold for ``deviation_scans`` consecutive scans; with
-   ``missing_line_is_deviation`` a scan that lacks a wall counts as deviating too.
+   near the end of a row. ``min_deviating_walls`` walls (default both) must deviate —
+   with ``missing_line_is_deviation`` a wall absent from the scan counts as deviating —
+   for ``deviation_scans`` consecutive scans.
 2. **Distance to x_max** — the robot's x in the navigation frame is within
    ``x_end_threshold_m`` of the averaged x_max (the far end of the walls). For a row
    driven toward −x (``direction = −1``, e.g. the baseline in ``map``) x_min is used.
@@ -99,11 +100,13 @@ class EndOfRowDetector:
         cfg = self.config
         if min(samples) < cfg.min_samples or not average.valid:
             return False
-        deviating = slope_deviates(
-            raw.left, average.left, cfg.slope_deviation_rad
-        ) or slope_deviates(raw.right, average.right, cfg.slope_deviation_rad)
-        if cfg.missing_line_is_deviation and not raw.valid:
-            deviating = True
+        bad_walls = 0
+        for new, avg in ((raw.left, average.left), (raw.right, average.right)):
+            if new is None:
+                bad_walls += int(cfg.missing_line_is_deviation)
+            elif slope_deviates(new, avg, cfg.slope_deviation_rad):
+                bad_walls += 1
+        deviating = bad_walls >= cfg.min_deviating_walls
         self._deviating = self._deviating + 1 if deviating else 0
         stamp = raw.header.stamp_s
         if self._deviating >= cfg.deviation_scans:

@@ -5,7 +5,10 @@ Eq. 3.1 weighs sample i ∈ {0 … N−1} (oldest first) by w_i = e^(−λ(N−i
 are normalised to sum to one and eq. 3.2 gives the average x_avg = Σ x_i w_i. With
 fewer than N samples in the window the same formula runs over the samples present.
 
-Outlier rejection (before a sample enters the window): once a wall holds
+Outlier rejection (before a sample enters the window): a line whose heading differs
+from the robot's by more than ``max_heading_to_robot_rad`` is implausible for a wall
+beside the robot and always rejected (it comes from a bad split, e.g. a few points
+at a row end). Once a wall holds
 ``min_samples_for_gating`` samples, a new line is rejected when its heading differs
 from the average's by more than ``gate_slope_rad`` or when, abeam the robot, it lies
 more than ``gate_offset_m`` from the average line. After ``max_consecutive_rejections``
@@ -27,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vinenav.core.geometry import Pose2D
+from vinenav.core.geometry import Pose2D, wrap_angle
 from vinenav.core.messages import Header, RowLine, RowLines
 from vinenav.perception.config import RowLinesFilterConfig
 from vinenav.perception.errors import RowLinesUnavailableError
@@ -79,6 +82,11 @@ class _Wall:
         return self._average
 
     def is_outlier(self, line: RowLine, pose: Pose2D) -> bool:
+        to_robot = wrap_angle(line_heading_rad(line) - pose.yaw_rad)
+        # a line is undirected: compare modulo π
+        to_robot = min(abs(to_robot), math.pi - abs(to_robot))
+        if to_robot > self._cfg.max_heading_to_robot_rad:
+            return True
         avg = self.average()
         if avg is None or len(self.window) < self._cfg.min_samples_for_gating:
             return False

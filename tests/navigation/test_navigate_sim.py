@@ -195,6 +195,10 @@ def test_new_goals_preempt_the_old_ones() -> None:
     assert first.status is GoalStatus.CANCELED
     assert first.result is not None
     assert first.result.error_msg == "preempted"
+    rig.executor.run_for(0.1)  # the new goals are planned at once, not after 3 s
+    plan = rig.bus.latest("/plan", Path)
+    assert plan is not None
+    assert np.allclose(plan.poses[-1, :2], [x0 + 1.0, y0 + 5.0])
     assert rig.run(second, timeout_s=60.0)
     assert second.status is GoalStatus.SUCCEEDED, second.result
     end = rig.sim.ground_truth

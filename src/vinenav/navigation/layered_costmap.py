@@ -46,6 +46,7 @@ class LayeredCostmap:
         shape = self.costmap.costs.shape
         self._obstacles = np.zeros(shape, dtype=bool)
         self._cloud = np.zeros(shape, dtype=bool)
+        self._lethal = np.zeros(shape, dtype=bool)
         self._cloud_xy: FloatArray = np.zeros((0, 2))
         self._cloud_cells: IntArray = np.zeros(0, dtype=np.intp)
         self._dirty: list[IntArray] = []
@@ -60,7 +61,15 @@ class LayeredCostmap:
     @property
     def lethal(self) -> NDArray[np.bool_]:
         """Cells marked by any obstacle source."""
-        return self._obstacles | self._cloud
+        return self._lethal
+
+    def _refresh_lethal(self, cells: IntArray | None = None) -> None:
+        if cells is None:
+            np.logical_or(self._obstacles, self._cloud, out=self._lethal)
+            return
+        self._lethal.reshape(-1)[cells] = (
+            self._obstacles.reshape(-1)[cells] | self._cloud.reshape(-1)[cells]
+        )
 
     def update_origin(self, x_m: float, y_m: float) -> None:
         """Rolling window: centre the grid on (x, y), keeping the marks that stay inside."""
@@ -75,6 +84,7 @@ class LayeredCostmap:
         cm.origin_x_m += dx * res
         cm.origin_y_m += dy * res
         self._obstacles = shift_grid(self._obstacles, dx, dy)
+        self._refresh_lethal()
 
     def update_scan(self, scan: LaserScan, T_frame_laser: Pose2D) -> None:
         """Clear free space along the beams, then mark the returns (ObstacleLayer)."""
@@ -101,10 +111,12 @@ class LayeredCostmap:
             cleared = cleared[flat[cleared]]
             flat[cleared] = False
             self._dirty.append(cleared)
+            self._refresh_lethal(cleared)
         if layer.marking:
             marked = points_to_cells(hits_xy, grid_origin, cm.resolution_m, shape)
             self._dirty.append(marked[~flat[marked]])
             flat[marked] = True
+            self._refresh_lethal(marked)
 
     def update_cloud(self, points_xy: FloatArray) -> None:
         """Replace the artificial wall points (frame of the grid) with a new cloud."""
@@ -158,6 +170,7 @@ class LayeredCostmap:
         """Nav2 ``clear_entirely_*_costmap``: forget every mark of every layer."""
         self._obstacles[:] = False
         self._cloud[:] = False
+        self._lethal[:] = False
         self._cloud_xy = np.zeros((0, 2))
         self._cloud_cells = np.zeros(0, dtype=np.intp)
         self._dirty.clear()
@@ -175,10 +188,13 @@ class LayeredCostmap:
             flat[:] = False
             flat[cells] = True
             self._cloud_cells = cells
+            self._refresh_lethal()
             return
         removed = np.setdiff1d(self._cloud_cells, cells, assume_unique=True)
         added = np.setdiff1d(cells, self._cloud_cells, assume_unique=True)
         flat[removed] = False
         flat[added] = True
         self._cloud_cells = cells
-        self._dirty.append(np.concatenate([removed, added]))
+        changed = np.concatenate([removed, added])
+        self._dirty.append(changed)
+        self._refresh_lethal(changed)

@@ -4,9 +4,10 @@ The thesis' ``Nav2ClientAction`` sends the goals together with the XML of its
 NavBT; :meth:`Navigator.navigate_through_poses` takes both. Goals may be in any
 frame: they are transformed into the global frame when received. A request while
 another is active preempts it, as Nav2's bt_navigator does: with the same tree
-the running tree keeps going and sees the new ``goals`` on its blackboard
-(``GoalUpdated`` notices), with another tree the old one is halted; either way
-the old handle ends CANCELED with the message ``preempted``.
+the tree gets the new ``goals`` on its blackboard and is re-entered (so it plans
+at once; ``GoalUpdated`` notices the change at its next tick), with another tree
+the old one is halted and the new one loaded; either way the old handle ends
+CANCELED with the message ``preempted``.
 
 Executor tasks (docs/architecture.md): ``navigation.costmaps`` (priority 30)
 folds each new scan into the local costmap and, at the global costmap's
@@ -194,6 +195,10 @@ class Navigator:
         now_s = self.clock.now_s
         old = self._handle
         if old is not None and self.tree is not None and source == self._tree_source:
+            # Same NavBT: keep the tree (RoundRobin position, GoalUpdated's memory) but
+            # re-enter it, so the new goals are planned at once instead of after the
+            # RateController period.
+            self.tree.halt()
             old._finish(GoalStatus.CANCELED, 0, "preempted")
         else:
             if old is not None:

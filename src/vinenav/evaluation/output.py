@@ -18,6 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from vinenav.evaluation.bag_reader import run_info_of
 from vinenav.evaluation.metrics import compute_metrics, locate_rows
 from vinenav.evaluation.trajectory_plot import save_trajectory_figure
 from vinenav.mission.record import RunRecord
@@ -31,7 +32,7 @@ CSV_HEADER = "t_s,true_x_m,true_y_m,true_yaw_rad,est_x_m,est_y_m,est_yaw_rad,mod
 def run_timed(spec: MissionSpec, *, progress: ProgressCallback | None = None) -> MissionResult:
     """:func:`run_mission` with the wall time (s) of the run put into its record."""
     t0 = time.perf_counter()
-    result = run_mission(spec, progress=progress)
+    result = run_mission(spec, progress=progress, run_info=run_info_of)
     wall_s = time.perf_counter() - t0
     return replace(result, record=replace(result.record, wall_time_s=wall_s))
 
@@ -77,6 +78,7 @@ def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     record, world = result.record, result.world
     metrics = compute_metrics(record, world)
     metrics["world_file"] = result.spec.world_file
+    metrics["start_lateral_offset_m"] = world.config.start.lateral_offset_m
     _atomic_write(
         out / "trajectory.csv",
         lambda p: p.write_text(trajectory_csv(record, world), encoding="utf-8"),

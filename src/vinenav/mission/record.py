@@ -75,8 +75,10 @@ class RowLineSamples:
     """The averaged row lines (``/row_lines``, §3.2.2) as the stack saw them.
 
     ``left``/``right`` are (K, 2) arrays of (m, q_m) in the navigation frame, NaN
-    when that wall was not detected; ``nav_in_map`` is the pose ``T_map_nav`` of the
-    navigation frame (``map`` for the baseline, ``local`` for position agnostic).
+    when that wall was not detected; ``nav_in_map`` is the TRUE pose ``T_map_nav`` of
+    the navigation frame (``map`` for the baseline, ``local`` for position agnostic)
+    as the robot perceived it at the sample: ground truth ∘ (robot pose in the
+    navigation frame)⁻¹, so the metrics judge perception, not localization drift.
     """
 
     t_s: FloatArray = field(default_factory=lambda: np.zeros(0))

@@ -16,8 +16,9 @@ identity for position agnostic. Ground truth is read only by the probe, for the
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -48,12 +49,15 @@ from vinenav.mission.record import (
 from vinenav.mission.scenarios import TeleopWindow, start_config, teleop_plan
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
-from vinenav.sim import DisturbanceWindow, Simulator
+from vinenav.perception import PerceptionConfig
+from vinenav.sim import DisturbanceWindow, SimConfig, Simulator
 from vinenav.world import World, WorldConfig
 
 NAV_FRAME = {"gnss": "map", "lidar": "local"}
 MODE_TOPIC = "/navigation_mode"
 _CHECK_PERIOD_S = 0.5
+#: Consecutive deviating scans that end a row (§3.4.4); see mission_perception_config.
+END_OF_ROW_DEVIATION_SCANS = 10
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,7 +103,12 @@ class _Probe:
 def load_mission_world(spec: MissionSpec) -> World:
     """The world of ``spec`` with the scenario's start applied; bad files raise."""
     cfg = WorldConfig() if spec.world_file is None else load_config(WorldConfig, spec.world_file)
-    cfg = start_config(cfg, spec.scenario, offset_m=spec.misaligned_offset_m)
+    cfg = start_config(
+        cfg,
+        spec.scenario,
+        offset_m=spec.misaligned_offset_m,
+        footprint_width_m=SimConfig().robot.footprint_width_m,
+    )
     return World.from_config(cfg)
 
 
@@ -140,6 +149,19 @@ def _initial_blackboard(tree: BtTree, rows: int) -> None:
         bb.set(key, value)
 
 
+def mission_perception_config() -> PerceptionConfig:
+    """The row-line pipeline as the main trees run it (docs/decisions.md).
+
+    The §3.4.4 slope-deviation test must hold for ``END_OF_ROW_DEVIATION_SCANS``
+    consecutive scans (1 s at 10 Hz): a robot pushed off its heading in the row
+    (teleop, a misaligned start beside a wall) loses a wall for a few scans without
+    being at the end of the row; the x_max test still ends a row on time.
+    """
+    default = PerceptionConfig()
+    end = default.end_of_row.model_copy(update={"deviation_scans": END_OF_ROW_DEVIATION_SCANS})
+    return default.model_copy(update={"end_of_row": end})
+
+
 def _pose_tuple(p: Pose2D) -> tuple[float, float, float]:
     return (p.x_m, p.y_m, p.yaw_rad)
 
@@ -177,6 +199,7 @@ class _Mission:
         self.probe = _Probe()
         self.ended_by: EndedBy | None = None
         self.error: str | None = None
+        self.recorder: Recorder | None = None
         self.teleop: tuple[TeleopWindow, ...] = ()
         self._phase = 0
         self._phase_start_s = 0.0
@@ -190,7 +213,12 @@ class _Mission:
         self.localization.attach(self.executor)
         self.navigator.attach(self.executor)
         context = BtContext.of(
-            self.clock, self.bus, self.tf, self.navigator, _waypoints(self.world)
+            self.clock,
+            self.bus,
+            self.tf,
+            self.navigator,
+            _waypoints(self.world),
+            mission_perception_config(),
         )
         self.tree.setup(context)
         rate = self.spec.main_bt_rate_hz
@@ -219,6 +247,8 @@ class _Mission:
             est = (np.nan, np.nan, np.nan)
         p.t.append(now_s)
         p.truth.append(_pose_tuple(truth))
+        if self.recorder is not None:
+            self.recorder.write_ground_truth(now_s, truth, self.sim.true_twist)
         p.est.append(est)
         p.mode.append("inrow" if inrow else "endrow")
         if p.was_inrow and not inrow:
@@ -232,9 +262,13 @@ class _Mission:
         if inrow and lines is not None and lines.header.stamp_s != p.last_line_stamp_s:
             p.last_line_stamp_s = lines.header.stamp_s
             try:
-                nav = self.tf.lookup("map", lines.header.frame_id)
+                robot_in_nav = self.tf.lookup(lines.header.frame_id, "base_link")
             except TfError:
-                nav = None
+                robot_in_nav = None
+            # The TRUE pose of the navigation frame as the robot perceives it: the
+            # lines were built from a scan placed by the estimated pose, so truth ∘
+            # estimate⁻¹ maps navigation coordinates onto the true map.
+            nav = None if robot_in_nav is None else truth.compose(robot_in_nav.inverse())
             if nav is not None and (lines.left is not None or lines.right is not None):
                 p.line_t.append(lines.header.stamp_s)
                 p.line_left.append(
@@ -317,8 +351,20 @@ class _Mission:
         )
 
 
-def run_mission(spec: MissionSpec, *, progress: ProgressCallback | None = None) -> MissionResult:
+RunInfo = Callable[[RunRecord], Mapping[str, Any]]
+
+
+def run_mission(
+    spec: MissionSpec,
+    *,
+    progress: ProgressCallback | None = None,
+    run_info: RunInfo | None = None,
+) -> MissionResult:
     """Run one mission to its end; see the module docstring.
+
+    With ``spec.record_dir`` the bus and TF are recorded to a rosbag2 directory, with
+    the ground truth at each probe sample and, at the end, ``run_info(record)`` (the
+    facts no topic carries) on ``/vinenav/run_info``.
 
     Raises :class:`MissionError` (or a ``ConfigError``/``TreeError``) for bad input
     before the run starts; failures during the run are in the record (``ended_by``).
@@ -328,10 +374,14 @@ def run_mission(spec: MissionSpec, *, progress: ProgressCallback | None = None) 
     recorder = None
     if spec.record_dir is not None:
         recorder = Recorder(mission.bus, mission.tf, mission.clock, spec.record_dir)
+        mission.recorder = recorder
     try:
         mission.attach()
         mission.run(progress)
+        record = mission.record()
+        if recorder is not None and run_info is not None:
+            recorder.write_run_info(mission.clock.now_s, run_info(record))
     finally:
         if recorder is not None:
             recorder.close()
-    return MissionResult(spec, world, mission.record())
+    return MissionResult(spec, world, record)

@@ -2,7 +2,10 @@
 
 - ``standard``: spawned at the centre of the first row, no manipulation.
 - ``misaligned``: spawned with a lateral offset of −1 m (to the right) from the
-  centre of the first row.
+  centre of the first row. Where the corridor is too narrow for that (the thesis
+  world: 2.8 m rows, 0.5 m canopy, a 0.43 m wide Jackal leave 0.935 m), the offset
+  is the widest that keeps the footprint ``START_CLEARANCE_M`` off the canopy band;
+  the offset used is reported in ``metrics.json`` (docs/decisions.md).
 - ``teleop``: spawned at the centre; during navigation the command is overridden
   (as a teleoperator would) in seeded windows of 1–3 s that push the robot sideways
   and in yaw — one in the first row, one in the first turn, one in the second row,
@@ -20,12 +23,26 @@ import numpy as np
 from vinenav.core.messages import Twist
 from vinenav.world import WorldConfig
 
+#: m, clearance kept between the footprint and the canopy band at a misaligned start.
+START_CLEARANCE_M = 0.05
 
-def start_config(world: WorldConfig, scenario: str, *, offset_m: float) -> WorldConfig:
+
+def max_lateral_offset_m(world: WorldConfig, footprint_width_m: float) -> float:
+    """The largest |lateral offset| (m) at which the footprint clears the canopy band."""
+    v = world.vineyard
+    band_m = max(v.canopy_thickness_m, 2.0 * (v.trunk_radius_m + v.lateral_jitter_m))
+    return max(0.0, (v.row_spacing_m - band_m - footprint_width_m) / 2.0 - START_CLEARANCE_M)
+
+
+def start_config(
+    world: WorldConfig, scenario: str, *, offset_m: float, footprint_width_m: float = 0.43
+) -> WorldConfig:
     """The world config with the scenario's start (``misaligned``: lateral offset)."""
     if scenario != "misaligned":
         return world
-    start = world.start.model_copy(update={"lateral_offset_m": offset_m})
+    limit = max_lateral_offset_m(world, footprint_width_m)
+    used = max(-limit, min(limit, offset_m))
+    start = world.start.model_copy(update={"lateral_offset_m": used})
     return world.model_copy(update={"start": start})
 
 
@@ -43,9 +60,10 @@ def teleop_plan(seed: int, phases: int) -> tuple[TeleopWindow, ...]:
     """Seeded disturbance windows for the first ``phases`` navigation phases.
 
     Phase 0 is the first row, 1 the first turn, 2 the second row, 3 the second turn …
-    Windows last 1–3 s; the command drives 0.2–0.4 m/s while turning at ±0.4–0.8
-    rad/s, which shifts the robot laterally and in yaw. In-row windows open 2–6 s into
-    the row; turn windows 1–3 s into the turn.
+    A window lasts 1–3 s and is two commands, like a teleoperator's swerve: first
+    0.2–0.4 m/s while turning by 0.25–0.45 rad to one side, then back by 40–100 % of
+    that angle — the robot ends shifted sideways and yawed. In-row windows open 2–6 s
+    into the row; turn windows 1–3 s into the turn.
     """
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x7E1E0]))
     out: list[TeleopWindow] = []
@@ -54,6 +72,9 @@ def teleop_plan(seed: int, phases: int) -> tuple[TeleopWindow, ...]:
         delay = float(rng.uniform(1.0, 3.0) if in_turn else rng.uniform(2.0, 6.0))
         duration = float(rng.uniform(1.0, 3.0))
         v = float(rng.uniform(0.2, 0.4))
-        w = float(rng.uniform(0.4, 0.8) * rng.choice([-1.0, 1.0]))
-        out.append(TeleopWindow(phase, delay, duration, Twist(v, w)))
+        yaw = float(rng.uniform(0.25, 0.45) * rng.choice([-1.0, 1.0]))
+        back = float(rng.uniform(0.4, 1.0))
+        half = duration / 2.0
+        out.append(TeleopWindow(phase, delay, half, Twist(v, yaw / half)))
+        out.append(TeleopWindow(phase, delay + half, half, Twist(v, -back * yaw / half)))
     return tuple(out)

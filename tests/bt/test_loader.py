@@ -54,6 +54,14 @@ def test_good_tree_loads_from_string_path_and_path_string(tmp_path: Path) -> Non
     ]
 
 
+def test_groot2_metadata_attributes_are_ignored() -> None:
+    xml = GOOD.replace('<Flag name="a"/>', '<Flag name="a" _uid="7"/>').replace(
+        'name="child" x="{outer}"', 'name="child" x="{outer}" _fullpath="top/child"'
+    )
+    tree = load_tree(xml, registry())
+    assert len(tree.nodes) == 4
+
+
 def test_unnamed_nodes_take_their_id_and_duplicates_are_numbered() -> None:
     xml = (
         '<root BTCPP_format="4"><BehaviorTree ID="M">'
@@ -168,6 +176,8 @@ def test_explicit_action_tag_and_main_tree_override() -> None:
             5,
             "_autoremap: 'maybe' is not a bool",
         ),
+        ('<Flag name="a"/>', '<Flag name="a" _skipIf="x"/>', 4, "script attribute '_skipIf'"),
+        ('name="child" x="{outer}"', 'name="child" _while="1"', 5, "script attribute '_while'"),
     ],
 )
 def test_validation_errors_carry_file_line_and_path(

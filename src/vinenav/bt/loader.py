@@ -14,6 +14,7 @@ that does not convert, wrong child count, unknown SubTree ID, SubTree recursion.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,32 @@ from vinenav.bt.xmldoc import XmlElement, parse_xml
 
 _EXPLICIT_TAGS = frozenset({"Action", "Condition", "Control", "Decorator"})
 _SUBTREE_RESERVED = frozenset({"ID", "name", "_autoremap"})
+#: BT.CPP 4 pre/post-condition scripts; vinenav does not run BT.CPP scripts.
+_SCRIPT_ATTRIBUTES = frozenset(
+    {
+        "_failureIf",
+        "_successIf",
+        "_skipIf",
+        "_while",
+        "_onHalted",
+        "_onFailure",
+        "_onSuccess",
+        "_post",
+    }
+)
+
+
+def _port_attributes(attrs: dict[str, str], error: Callable[[str], TreeError]) -> dict[str, str]:
+    """The attributes that address ports: as BT.CPP, names not starting with a letter
+    (``_fullpath``, ``_uid`` written by Groot2) are metadata and ignored; scripts are refused.
+    """
+    kept: dict[str, str] = {}
+    for name, value in attrs.items():
+        if name[:1].isalpha():
+            kept[name] = value
+        elif name in _SCRIPT_ATTRIBUTES:
+            raise error(f"BT.CPP script attribute {name!r} is not supported")
+    return kept
 
 
 def read_source(source: str | Path) -> tuple[str, str]:
@@ -149,6 +176,7 @@ class _Builder:
                 raise self.error(f"<{element.tag}> without ID", element, parent_path)
         name = attrs.pop("name", "") or node_id
         path = f"{parent_path}/{name}"
+        attrs = _port_attributes(attrs, lambda message: self.error(message, element, path))
         cls = self.registry.get(node_id)
         if cls is None:
             close = difflib.get_close_matches(node_id, self.registry.ids(), n=1)
@@ -226,11 +254,10 @@ class _Builder:
             raise self.error(f"_autoremap: {err}", element, path) from err
         remapping: dict[str, str] = {}
         literals: dict[str, str] = {}
-        for attr, value in attrs.items():
+        ports = _port_attributes(dict(attrs), lambda message: self.error(message, element, path))
+        for attr, value in ports.items():
             if attr in _SUBTREE_RESERVED:
                 continue
-            if attr.startswith("_"):
-                raise self.error(f"attribute {attr!r} is not supported on <SubTree>", element, path)
             key = blackboard_key(value, attr)
             if key is None:
                 literals[attr] = value

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import LaserScan
-from vinenav.perception.config import BoxFilterConfig
+from vinenav.perception.config import FAR_M, BoxFilterConfig
 from vinenav.perception.errors import BoxFrameError
 
 FloatArray = NDArray[np.float64]
@@ -43,14 +43,21 @@ def valid_beams(scan: LaserScan) -> BoolArray:
         return np.isfinite(r) & (r >= scan.range_min_m) & (r < scan.range_max_m)
 
 
-def beam_points(scan: LaserScan, T_frame_laser: Pose2D) -> FloatArray:
-    """Every beam's end point in the target frame, (n_beams, 2); invalid beams give NaN/inf."""
-    angles = scan.angles_rad()
+def beam_points(
+    scan: LaserScan, T_frame_laser: Pose2D, trig: tuple[FloatArray, FloatArray] | None = None
+) -> FloatArray:
+    """Every beam's end point in the target frame, (n_beams, 2); invalid beams give NaN/inf.
+
+    ``trig`` = (cos, sin) of the beam angles, when the caller keeps them between scans.
+    """
+    if trig is None:
+        angles = scan.angles_rad()
+        trig = (np.cos(angles), np.sin(angles))
     c, s = math.cos(T_frame_laser.yaw_rad), math.sin(T_frame_laser.yaw_rad)
     r = scan.ranges
     with np.errstate(invalid="ignore"):
-        lx = r * np.cos(angles)
-        ly = r * np.sin(angles)
+        lx = r * trig[0]
+        ly = r * trig[1]
         out = np.empty((len(r), 2))
         out[:, 0] = T_frame_laser.x_m + c * lx - s * ly
         out[:, 1] = T_frame_laser.y_m + s * lx + c * ly
@@ -58,12 +65,21 @@ def beam_points(scan: LaserScan, T_frame_laser: Pose2D) -> FloatArray:
 
 
 def in_box(points: FloatArray, box: BoxFilterConfig, z_m: float = 0.0) -> BoolArray:
-    """laser_filters ``inBox``: strictly inside on every axis ((N, 2) points at height z_m)."""
-    x, y = points[:, 0], points[:, 1]
-    with np.errstate(invalid="ignore"):
-        inside = (x > box.min_x) & (x < box.max_x) & (y > box.min_y) & (y < box.max_y)
+    """laser_filters ``inBox``: strictly inside on every axis ((N, 2) points at height z_m).
+
+    Bounds at ±``FAR_M`` (the configs' "unbounded") are not compared: no valid return
+    lies that far.
+    """
+    inside = np.ones(len(points), dtype=bool)
     if not box.min_z < z_m < box.max_z:
         inside[:] = False
+        return inside
+    with np.errstate(invalid="ignore"):
+        for col, lo, hi in ((0, box.min_x, box.max_x), (1, box.min_y, box.max_y)):
+            if lo > -FAR_M:
+                inside &= points[:, col] > lo
+            if hi < FAR_M:
+                inside &= points[:, col] < hi
     return inside
 
 
@@ -71,6 +87,16 @@ def removal_mask(points: FloatArray, valid: BoolArray, box: BoxFilterConfig) -> 
     """Beams one box sets to NaN: valid and inside (outside with ``invert``)."""
     inside = in_box(points, box)
     return valid & (~inside if box.invert else inside)
+
+
+def chain_removal_mask(
+    points_in_box: FloatArray, valid: BoolArray, boxes: Sequence[BoxFilterConfig]
+) -> BoolArray:
+    """Beams the chain sets to NaN, each box seeing only the beams the previous ones kept."""
+    removed = np.zeros(len(points_in_box), dtype=bool)
+    for box in boxes:  # a handful of boxes, each vectorised over beams
+        removed |= removal_mask(points_in_box, valid & ~removed, box)
+    return removed
 
 
 def box_filter_chain(
@@ -85,11 +111,8 @@ def box_filter_chain(
         raise BoxFrameError(f"boxes of one chain must share a box_frame, got {sorted(frames)}")
     if not boxes:
         return scan
-    points = beam_points(scan, T_box_laser)
     valid = valid_beams(scan)
-    removed = np.zeros(len(scan.ranges), dtype=bool)
-    for box in boxes:  # a handful of boxes, each vectorised over beams
-        removed |= removal_mask(points, valid & ~removed, box)
+    removed = chain_removal_mask(beam_points(scan, T_box_laser), valid, boxes)
     ranges = scan.ranges.copy()
     ranges[removed] = np.nan
     return replace(scan, ranges=ranges)

@@ -22,7 +22,7 @@ import numpy as np
 
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, RowLine, RowLines
-from vinenav.perception.box_filter import box_filter_chain
+from vinenav.perception.box_filter import beam_points, chain_removal_mask, valid_beams
 from vinenav.perception.config import PerceptionConfig
 from vinenav.perception.em import (
     CannotSeparate,
@@ -33,7 +33,7 @@ from vinenav.perception.em import (
     em_two_gaussians,
 )
 from vinenav.perception.line_fit import assign_sides, fit_line
-from vinenav.perception.projection import FloatArray, scan_to_points
+from vinenav.perception.projection import FloatArray
 
 
 class RowLineDetector:
@@ -43,6 +43,17 @@ class RowLineDetector:
         self.config = config or PerceptionConfig()
         self.last_em: EmResult | CannotSeparate | None = None
         self.last_points: FloatArray | None = None
+        self._trig_key: tuple[float, float, int] | None = None
+        self._trig: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
+
+    def _beam_trig(self, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
+        """cos/sin of the beam angles, recomputed only when the scan geometry changes."""
+        key = (scan.angle_min_rad, scan.angle_increment_rad, len(scan.ranges))
+        if self._trig_key != key:
+            angles = scan.angles_rad()
+            self._trig = (np.cos(angles), np.sin(angles))
+            self._trig_key = key
+        return self._trig
 
     def reset(self) -> None:
         """Forget the warm start (a new navigation frame makes it meaningless)."""
@@ -65,8 +76,13 @@ class RowLineDetector:
         """
         if T_box_laser is None:
             T_box_laser = robot_pose_in_nav.inverse().compose(T_nav_laser)
-        filtered = box_filter_chain(scan, T_box_laser, self.config.boxes)
-        points = scan_to_points(filtered, T_nav_laser)
+        # box filter chain then projection, sharing one polar → Cartesian conversion
+        in_laser = beam_points(scan, Pose2D(), self._beam_trig(scan))
+        valid = valid_beams(scan)
+        kept = valid & ~chain_removal_mask(
+            T_box_laser.transform_points(in_laser), valid, self.config.boxes
+        )
+        points = T_nav_laser.transform_points(in_laser[kept])
         self.last_points = points
         header = Header(scan.header.stamp_s, frame_id)
         lateral = lateral_offsets_m(points, robot_pose_in_nav)
@@ -85,15 +101,17 @@ class RowLineDetector:
     def _cluster(self, points: FloatArray, lateral: FloatArray) -> EmResult | CannotSeparate:
         """EM from the warm start, else the side split, else cold; first valid split wins."""
         cfg = self.config
-        inits: list[Mixture | EmResult | None] = []
-        if cfg.warm_start and isinstance(self.last_em, EmResult):
-            inits.append(self.last_em)
-        side = side_split_init(points, lateral, cfg.em.reg_covar_m2)
-        if side is not None:
-            inits.append(side)
-        inits.append(None)
+        warm = self.last_em if cfg.warm_start and isinstance(self.last_em, EmResult) else None
+        starts = ("warm", "side", "cold") if warm is not None else ("side", "cold")
         outcome: EmResult | CannotSeparate = CannotSeparate(SeparationFailure.TOO_FEW_POINTS)
-        for init in inits:
+        for start in starts:
+            init: Mixture | EmResult | None = None
+            if start == "warm":
+                init = warm
+            elif start == "side":
+                init = side_split_init(points, lateral, cfg.em.reg_covar_m2)
+                if init is None:
+                    continue
             outcome = em_two_gaussians(points, init, config=cfg.em)
             if isinstance(outcome, CannotSeparate):
                 if outcome.reason in _HOPELESS:
@@ -128,7 +146,12 @@ def side_split_init(points: FloatArray, lateral: FloatArray, reg_covar_m2: float
     if min(len(g) for g in groups) < 3:
         return None
     means = np.array([g.mean(axis=0) for g in groups])
-    covs = np.array([np.cov(g.T, bias=True) + reg_covar_m2 * np.eye(2) for g in groups])
+    covs = np.array(
+        [
+            (g - m).T @ (g - m) / len(g) + reg_covar_m2 * np.eye(2)
+            for g, m in zip(groups, means, strict=True)
+        ]
+    )
     weights = np.array([len(g) for g in groups], dtype=np.float64) / len(points)
     return Mixture(means, covs, weights)
 

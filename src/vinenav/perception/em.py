@@ -102,7 +102,7 @@ def _e_step(x: FloatArray, y: FloatArray, params: FloatArray) -> tuple[FloatArra
 
     ``params`` rows: (w, μx, μy, a, b, c) for each component.
     """
-    logp = np.empty((2, len(x)))
+    logp = []
     for k in range(2):  # two components, each vectorised over the points
         w, mx, my, a, b, c = params[k]
         det = a * c - b * b
@@ -110,10 +110,11 @@ def _e_step(x: FloatArray, y: FloatArray, params: FloatArray) -> tuple[FloatArra
             return None
         dx = x - mx
         dy = y - my
-        maha = (c * dx * dx - 2.0 * b * dx * dy + a * dy * dy) / det
-        logp[k] = (math.log(w) - _LOG_2PI - 0.5 * math.log(det)) - 0.5 * maha
-    top = np.maximum(logp[0], logp[1])
-    lse = top + np.log(np.exp(logp[0] - top) + np.exp(logp[1] - top))
+        inv = -0.5 / det
+        maha = (c * inv) * (dx * dx) + (-2.0 * b * inv) * (dx * dy) + (a * inv) * (dy * dy)
+        maha += math.log(w) - _LOG_2PI - 0.5 * math.log(det)
+        logp.append(maha)
+    lse = np.logaddexp(logp[0], logp[1])
     r0 = np.exp(logp[0] - lse)
     return r0, float(lse.mean())
 
@@ -240,8 +241,10 @@ def em_two_gaussians(
         return CannotSeparate(SeparationFailure.NON_FINITE, "NaN or infinite coordinate")
     x = np.ascontiguousarray(pts[:, 0])
     y = np.ascontiguousarray(pts[:, 1])
-    cov = np.cov(x, y, bias=True)
-    a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
+    n = len(x)
+    dx = x - x.mean()
+    dy = y - y.mean()
+    a, b, c = float(dx @ dx) / n, float(dx @ dy) / n, float(dy @ dy) / n
     minor = 0.5 * (a + c) - math.hypot(0.5 * (a - c), b)
     if minor <= cfg.collinear_tolerance_m**2:
         spread_m = math.sqrt(max(minor, 0.0))

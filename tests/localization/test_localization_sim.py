@@ -13,13 +13,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
+from tests.localization.drive import PurePursuit, mission_path
 from vinenav.core import Bus, Clock, Executor, TfBuffer
 from vinenav.core.geodesy import enu_to_geodetic
 from vinenav.core.messages import NavSatFix, NavSatStatus, Odometry
-from vinenav.localization import Localization, LocalizationError
+from vinenav.localization import Localization, LocalizationError, fix_to_map
 from vinenav.sim.simulator import Simulator
 from vinenav.world.model import World, load_world
-from tests.localization.drive import PurePursuit, mission_path
 
 FixHook = Callable[[float, NavSatFix], NavSatFix]
 
@@ -121,11 +121,9 @@ def _disturb(stamp_s: float, fix: NavSatFix) -> NavSatFix:
     if OUTAGE_S[0] <= stamp_s < OUTAGE_S[1]:
         return replace(fix, status=NavSatStatus.NO_FIX, latitude_deg=math.nan)
     if any(abs(stamp_s - t) < 1e-6 for t in OUTLIER_AT_S):
-        world = load_world()
-        from vinenav.localization import fix_to_map
-
-        east, north = fix_to_map(fix, world.origin)
-        moved = enu_to_geodetic(world.origin, east + 20.0, north)
+        origin = load_world().origin
+        east, north = fix_to_map(fix, origin)
+        moved = enu_to_geodetic(origin, east + 20.0, north)
         return replace(fix, latitude_deg=moved.latitude_deg, longitude_deg=moved.longitude_deg)
     return fix
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -24,6 +26,22 @@ from vinenav.sim import Simulator
 from vinenav.world import load_world
 
 
+def _median_cpu_s(func: Callable[[], object], *, repeat: int, warmup: int = 5) -> float:
+    """Median CPU time (s) of ``func()``: less sensitive than wall time to other load."""
+    for _ in range(warmup):
+        func()
+    samples = []
+    for _ in range(repeat):
+        c0 = time.process_time()
+        func()
+        samples.append(time.process_time() - c0)
+    return statistics.median(samples)
+
+
+def _both(func: Callable[[], object], repeat: int) -> tuple[float, float]:
+    return median_s(func, repeat=repeat), _median_cpu_s(func, repeat=repeat)
+
+
 def _corridor(length_m: float) -> Costmap2D:
     cm = Costmap2D.empty("map", -2.0, -3.0, length_m + 6.0, 6.0, 0.05)
     lethal = np.zeros(cm.costs.shape, dtype=bool)
@@ -38,7 +56,7 @@ def _corridor(length_m: float) -> Costmap2D:
     return cm
 
 
-def _controller_cycle_s() -> float:
+def _controller_cycle_s() -> tuple[float, float]:
     ctrl = RegulatedPurePursuit(RegulatedPurePursuitConfig(), xy_goal_tolerance_m=0.25)
     local = _corridor(4.0)
     outline = footprint_outline(CostmapConfig().footprint, 0.05)
@@ -58,14 +76,14 @@ def _controller_cycle_s() -> float:
             control_duration_s=0.05,
         )
 
-    return median_s(cycle, repeat=500)
+    return _both(cycle, 500)
 
 
-def _planning_s() -> float:
+def _planning_s() -> tuple[float, float]:
     cm = _corridor(32.0)
     goals = np.column_stack([np.linspace(3.0, 30.0, 10), np.zeros(10), np.zeros(10)])
     start = np.array([0.0, 0.1])
-    return median_s(lambda: plan_through_poses(cm, start, goals, PlannerConfig()), repeat=30)
+    return _both(lambda: plan_through_poses(cm, start, goals, PlannerConfig()), 30)
 
 
 def _sim_rig() -> tuple[Executor, Simulator, Navigator]:
@@ -80,7 +98,7 @@ def _sim_rig() -> tuple[Executor, Simulator, Navigator]:
     return executor, sim, nav
 
 
-def _costmap_update_s() -> tuple[float, float]:
+def _costmap_update_s() -> tuple[tuple[float, float], tuple[float, float]]:
     executor, sim, nav = _sim_rig()
     core = nav.core
     sim.publish_scan(executor.clock.now_s)
@@ -108,7 +126,7 @@ def _costmap_update_s() -> tuple[float, float]:
         core.global_costmap.update_scan(s, T_global)
         core.global_costmap.update_costs()
 
-    return median_s(local_update, repeat=300), median_s(global_update, repeat=100)
+    return _both(local_update, 300), _both(global_update, 100)
 
 
 def _navbt_tick_s() -> tuple[float, float]:
@@ -133,17 +151,21 @@ def _navbt_tick_s() -> tuple[float, float]:
 
 
 def main() -> None:
-    """Print the navigation timings with their targets."""
-    report("controller: one RPP cycle (median)", _controller_cycle_s() * 1e3, "ms", "<= 1 ms")
-    report(
-        "planner: 30 m through 10 poses at 0.05 m (median)", _planning_s() * 1e3, "ms", "<= 20 ms"
-    )
-    local_s, global_s = _costmap_update_s()
-    report("costmap: local 6x6 m update from one scan (median)", local_s * 1e3, "ms", "<= 1 ms")
-    report("costmap: global update from one scan (median, 1 Hz)", global_s * 1e3, "ms", "info")
+    """Print the navigation timings (wall and CPU medians) with their targets."""
+    print(f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+    rows = [
+        ("controller: one RPP cycle", _controller_cycle_s(), "<= 1 ms"),
+        ("planner: 30 m through 10 poses at 0.05 m", _planning_s(), "<= 20 ms"),
+    ]
+    local, global_ = _costmap_update_s()
+    rows.append(("costmap: local 6x6 m update from one scan", local, "<= 1 ms"))
+    rows.append(("costmap: global update from one scan (1 Hz)", global_, "info"))
+    for name, (wall_s, cpu_s), target in rows:
+        report(f"{name} (median wall)", wall_s * 1e3, "ms", target)
+        report(f"{name} (median CPU)", cpu_s * 1e3, "ms", target)
     tick_s, wall_s = _navbt_tick_s()
-    report("NavBT: one server tick with FollowPath (median)", tick_s * 1e3, "ms", "info")
-    report("sim + navigator: 20 s of sim time in a row", wall_s, "s", "faster than real time")
+    report("NavBT: one server tick with FollowPath (median wall)", tick_s * 1e3, "ms", "info")
+    report("sim + navigator: 20 s of sim time in a row (wall)", wall_s, "s", "< 20 s")
 
 
 if __name__ == "__main__":

@@ -138,3 +138,15 @@ def test_detour_leaves_the_window_when_needed() -> None:
         cm, np.array([10.0, 0.0]), np.array([[18.0, 0.0, 0.0]]), PlannerConfig()
     )
     assert path[:, 1].max() > 2.0
+
+
+def test_legs_of_very_different_lengths_plan_the_same_as_one_by_one() -> None:
+    cm = corridor_map()
+    goals = np.array([[25.0, 0.0, 0.0], [25.5, 0.3, 0.0], [26.0, 0.0, 0.0]])
+    path, cost = plan_through_poses(cm, np.array([0.0, 0.0]), goals, PlannerConfig())
+    single = sum(
+        plan_through_poses(cm, a[:2], b[None, :], PlannerConfig())[1]
+        for a, b in zip(np.vstack([[0.0, 0.0, 0.0], goals[:-1]]), goals, strict=True)
+    )
+    assert cost == pytest.approx(single)
+    assert np.allclose(path[-1, :2], [26.0, 0.0])

@@ -52,17 +52,28 @@ def inflate(
     inflation_radius_m: float,
     cost_scaling_factor: float,
 ) -> NDArray[np.uint8]:
-    """Costs of a grid whose lethal cells are ``lethal`` (True), inflated as Nav2."""
+    """Costs of a grid whose lethal cells are ``lethal`` (True), inflated as Nav2.
+
+    Centre-to-centre distances are √(integer) cells, so the cost is looked up by the
+    squared distance in a table of :func:`inflation_cost` (as Nav2 caches its costs).
+    """
     if not lethal.any():
         return np.zeros(lethal.shape, dtype=np.uint8)
-    distance_m = distance_transform_edt(~lethal) * resolution_m
-    return inflation_cost(
-        distance_m,
+    reach = cells_within(inflation_radius_m, resolution_m) + 1
+    cap = reach * reach
+    table = inflation_cost(
+        np.sqrt(np.arange(cap + 1, dtype=np.float64)) * resolution_m,
         resolution_m=resolution_m,
         inscribed_radius_m=inscribed_radius_m,
         inflation_radius_m=inflation_radius_m,
         cost_scaling_factor=cost_scaling_factor,
     )
+    table[cap] = 0
+    distance_cells = distance_transform_edt(~lethal)
+    d2 = np.rint(distance_cells * distance_cells).astype(np.int32)
+    np.minimum(d2, cap, out=d2)
+    out: NDArray[np.uint8] = table[d2]
+    return out
 
 
 def inflate_region(

@@ -58,25 +58,36 @@ def traversable(costs: NDArray[np.uint8], *, allow_unknown: bool) -> NDArray[np.
 
 
 def grid_edges(
-    costs: NDArray[np.uint8], *, cost_travel_multiplier: float, allow_unknown: bool
+    costs: NDArray[np.uint8],
+    *,
+    cost_travel_multiplier: float,
+    allow_unknown: bool,
+    valid: NDArray[np.bool_] | None = None,
 ) -> tuple[FloatArray, NDArray[np.int32]]:
     """Out-edges of every cell, 8 per cell in offset order: (weights, destination ids).
 
-    Weight = Smac2D traversal cost; a move out of the grid, out of a
-    non-traversable cell or into one weighs ``inf``, which Dijkstra never relaxes.
+    ``costs`` is one grid (H, W) or a stack of grids (L, H, W) searched as separate
+    blocks (ids run over the stack in C order). Weight = Smac2D traversal cost; a
+    move out of the grid, out of a non-traversable cell or into one weighs ``inf``,
+    which Dijkstra never relaxes. ``valid`` masks cells out (padding of a stack).
     """
-    ny, nx = costs.shape
-    ok = traversable(costs, allow_unknown=allow_unknown)
-    entry_pad = np.full((ny + 2, nx + 2), np.inf)
-    entry_pad[1:-1, 1:-1] = np.where(ok, cost_travel_multiplier * costs / MAX_NON_OBSTACLE, np.inf)
-    ids_pad = np.zeros((ny + 2, nx + 2), dtype=np.int32)
-    ids_pad[1:-1, 1:-1] = np.arange(ny * nx, dtype=np.int32).reshape(ny, nx)
-    dest = np.empty((ny, nx, 8), dtype=np.int32)
-    weight = np.empty((ny, nx, 8), dtype=np.float64)
+    grids = costs.reshape((-1, *costs.shape[-2:]))
+    n_grids, ny, nx = grids.shape
+    ok = traversable(grids, allow_unknown=allow_unknown)
+    if valid is not None:
+        ok &= valid.reshape(grids.shape)
+    entry_pad = np.full((n_grids, ny + 2, nx + 2), np.inf)
+    entry_pad[:, 1:-1, 1:-1] = np.where(
+        ok, cost_travel_multiplier * grids / MAX_NON_OBSTACLE, np.inf
+    )
+    ids_pad = np.zeros((n_grids, ny + 2, nx + 2), dtype=np.int32)
+    ids_pad[:, 1:-1, 1:-1] = np.arange(grids.size, dtype=np.int32).reshape(grids.shape)
+    dest = np.empty((n_grids, ny, nx, 8), dtype=np.int32)
+    weight = np.empty((n_grids, ny, nx, 8), dtype=np.float64)
     for k, (dy, dx) in enumerate(_OFFSETS):
-        window = (slice(1 + dy, 1 + dy + ny), slice(1 + dx, 1 + dx + nx))
-        dest[:, :, k] = ids_pad[window]
-        weight[:, :, k] = entry_pad[window] + (_SQRT2 if dx and dy else 1.0)
+        window = (slice(None), slice(1 + dy, 1 + dy + ny), slice(1 + dx, 1 + dx + nx))
+        dest[..., k] = ids_pad[window]
+        weight[..., k] = entry_pad[window] + (_SQRT2 if dx and dy else 1.0)
     weight[~ok] = np.inf
     return weight.reshape(-1), dest.reshape(-1)
 
@@ -204,8 +215,9 @@ def plan_legs(costmap: Costmap2D, points: FloatArray, config: PlannerConfig) -> 
     """Cheapest paths between consecutive (N + 1, 2) points.
 
     All legs are searched in one Dijkstra call over the block-diagonal graph of
-    their windows (one block per leg, so each search stays in its block); a leg
-    without a path in its window falls back to :func:`plan_leg`'s wider windows.
+    their windows, stacked and padded to one shape (one block per leg, so each
+    search stays in its block); a leg without a path in its window falls back to
+    :func:`plan_leg`'s wider windows.
     """
     shape = (costmap.size_y, costmap.size_x)
     margin = math.ceil(config.window_margin_m / costmap.resolution_m)
@@ -213,38 +225,37 @@ def plan_legs(costmap: Costmap2D, points: FloatArray, config: PlannerConfig) -> 
     windows = [_window(iy, ix, margin, shape) for iy, ix in legs]
     for window in windows:
         _check_budget(window, config)
-    weights, dests, sources, targets, offsets = [], [], [], [], []
-    offset = 0
-    for (iy, ix), (y0, y1, x0, x1) in zip(legs, windows, strict=True):
-        weight, dest = grid_edges(
-            costmap.costs[y0:y1, x0:x1],
-            cost_travel_multiplier=config.cost_travel_multiplier,
-            allow_unknown=config.allow_unknown,
-        )
-        w = x1 - x0
-        weights.append(weight)
-        dests.append(dest + offset)
-        sources.append(offset + (int(iy[0]) - y0) * w + int(ix[0]) - x0)
-        targets.append(offset + (int(iy[1]) - y0) * w + int(ix[1]) - x0)
-        offsets.append(offset)
-        offset += (y1 - y0) * w
-    graph = csr_matrix(
-        (
-            np.concatenate(weights),
-            np.concatenate(dests),
-            np.arange(0, 8 * offset + 1, 8, dtype=np.int32),
-        ),
-        shape=(offset, offset),
+    height = max(y1 - y0 for y0, y1, _x0, _x1 in windows)
+    width = max(x1 - x0 for _y0, _y1, x0, x1 in windows)
+    cells = sum((y1 - y0) * (x1 - x0) for y0, y1, x0, x1 in windows)
+    if len(legs) * height * width > 2 * cells:  # legs too unlike: padding would dominate
+        return [plan_leg(costmap, points[k], points[k + 1], config) for k in range(len(legs))]
+    stack = np.zeros((len(legs), height, width), dtype=np.uint8)
+    inside = np.zeros((len(legs), height, width), dtype=bool)
+    sources, targets = [], []
+    for k, ((iy, ix), (y0, y1, x0, x1)) in enumerate(zip(legs, windows, strict=True)):
+        stack[k, : y1 - y0, : x1 - x0] = costmap.costs[y0:y1, x0:x1]
+        inside[k, : y1 - y0, : x1 - x0] = True
+        base = k * height * width
+        sources.append(base + (int(iy[0]) - y0) * width + int(ix[0]) - x0)
+        targets.append(base + (int(iy[1]) - y0) * width + int(ix[1]) - x0)
+    weight, dest = grid_edges(
+        stack,
+        cost_travel_multiplier=config.cost_travel_multiplier,
+        allow_unknown=config.allow_unknown,
+        valid=inside,
     )
+    n = stack.size
+    graph = csr_matrix((weight, dest, np.arange(0, 8 * n + 1, 8, dtype=np.int32)), shape=(n, n))
     dist, pred = dijkstra(graph, directed=True, indices=sources, return_predecessors=True)
     out: list[GridPath] = []
-    for k, ((iy, ix), (y0, _y1, x0, x1)) in enumerate(zip(legs, windows, strict=True)):
+    for k, ((iy, ix), (y0, _y1, x0, _x1)) in enumerate(zip(legs, windows, strict=True)):
         s, g = sources[k], targets[k]
         if s == g:
             out.append(GridPath(np.array([[iy[0], ix[0]]], dtype=np.intp), 0.0))
         elif np.isfinite(dist[k, g]):
-            local = _walk(pred[k], s, g) - offsets[k]
-            cells = np.column_stack(np.divmod(local, x1 - x0)) + np.array([y0, x0])
+            local = _walk(pred[k], s, g) - k * height * width
+            cells = np.column_stack(np.divmod(local, width)) + np.array([y0, x0])
             out.append(GridPath(cells.astype(np.intp), float(dist[k, g])))
         else:
             out.append(plan_leg(costmap, points[k], points[k + 1], config))

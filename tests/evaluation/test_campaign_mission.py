@@ -85,12 +85,15 @@ def test_killed_cli_campaign_resumes(tmp_path: Path, tiny_world: Path) -> None:
     assert not [p for p in out.rglob("*") if ".tmp" in p.name or p.name.endswith(".partial")]
 
 
-def test_recorded_mission_bag_gives_the_run_metrics(tmp_path: Path, tiny_world: Path) -> None:
+@pytest.mark.parametrize("algorithm", ["gnss", "lidar"])
+def test_recorded_mission_bag_gives_the_run_metrics(
+    tmp_path: Path, tiny_world: Path, algorithm: str
+) -> None:
     out = tmp_path / "run"
-    args = ["campaign", "--algorithms", "lidar", "--scenarios", "standard", "--runs", "1"]
+    args = ["campaign", "--algorithms", algorithm, "--scenarios", "standard", "--runs", "1"]
     args += ["--world", str(tiny_world), "--jobs", "1", "--out", str(out), "--record"]
     assert main(args) == 0
-    run_dir = out / "tiny" / "lidar-standard-0"
+    run_dir = out / "tiny" / f"{algorithm}-standard-0"
     bag = run_dir / "bag"
     assert (bag / "metadata.yaml").is_file()
     assert (bag / "bag.mcap").is_file()
@@ -113,12 +116,13 @@ def test_recorded_mission_bag_gives_the_run_metrics(tmp_path: Path, tiny_world: 
         "/navigation_mode": "std_msgs/msg/String",
     }.items():
         assert topics.get(topic) == msgtype, topic
-    if "/ground_truth/odom" not in topics or "/vinenav/run_info" not in topics:
-        pytest.skip("the mission does not hand ground truth and run info to the recorder yet")
+    assert topics["/ground_truth/odom"] == "nav_msgs/msg/Odometry"
+    assert topics["/vinenav/run_info"] == "std_msgs/msg/String"
     metrics = json.loads((run_dir / "metrics.json").read_text())
     from_bag = compute_metrics(read_bag(bag), load_world(tiny_world))
-    for key in ("world_file", "wall_time_s", "real_time_factor"):
-        metrics.pop(key, None)
+    for key in ("wall_time_s", "real_time_factor"):  # wall clock: not in a bag
         from_bag.pop(key, None)
+    assert from_bag.keys() <= metrics.keys()
+    metrics = {k: metrics[k] for k in from_bag}  # the run adds a few keys of its own
     assert_same_metrics(json.loads(json.dumps(from_bag)), metrics)
     assert main(["report", "--from-bag", str(bag), "--out", str(tmp_path / "m.json")]) == 0

@@ -69,7 +69,7 @@ EXPECTED_COUNTS = {
     "/gps/fix": 10,
     "/cmd_vel": 50,
     "/tf": 200 + 1,  # odom→base_link and map→odom each step, plus map→local once
-    "/tf_static": 1,
+    "/tf_static": 2,  # imu_link (set before recording) and laser
     "/row_lines": 20,
     "/row_walls": 20,
     "/plan": 2,
@@ -88,6 +88,8 @@ class _Unrecordable:
 
 def _write_synthetic_bag(out: Path) -> Recorder:
     bus, tf, clock = Bus(), TfBuffer(), Clock()
+    # Set before recording starts (as a mission does at startup): still recorded.
+    tf.set_transform("base_link", "imu_link", Pose2D(0.0, 0.05, 0.0), 0.0, static=True)
     rec = Recorder(bus, tf, clock, out)
     tf.set_transform("base_link", "laser", Pose2D(0.12, 0.0, 0.0), 0.0, static=True)
     tf.set_transform("map", "local", Pose2D(1.0, 2.0, 0.3), 0.0)

@@ -88,6 +88,12 @@ class TfBuffer:
             raise TfError(f"frames {target!r} and {source!r} are not connected")
         return root_from_target[1].inverse().compose(root_from_source[1])
 
+    def is_static(self, child: str) -> bool:
+        """True if the transform into ``child`` was last set with ``static=True``."""
+        if child not in self._parent:
+            raise TfError(f"frame {child!r} has no parent")
+        return self._static[child]
+
     def transforms(self) -> list[TransformStamped]:
         """Every direct transform currently held."""
         return [

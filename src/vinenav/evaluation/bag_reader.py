@@ -15,7 +15,7 @@ record field           from
 ``mode``               the latest ``/navigation_mode`` at or before each sample
 row-line samples       ``/row_lines`` (MarkerArray, exact m/q in the marker text)
                        sampled as the probe does (see :func:`_probe_row_lines`),
-                       ``T_map_nav`` from TF (identity when the frame is ``map``)
+                       ``T_map_nav`` = ground truth ∘ (TF ``nav → base_link``)⁻¹
 metadata, events       ``/vinenav/run_info`` (JSON): algorithm, scenario, world,
                        seed, rows_target, ended_by, wall time, error, collisions,
                        end-of-row detections
@@ -227,7 +227,7 @@ def _assemble(
         ],
         dtype=np.str_,
     ).reshape(n)
-    row_lines = _probe_row_lines(lines, gt_ns, modes, tf)
+    row_lines = _probe_row_lines(lines, gt_ns, gt_pose, modes, tf)
     try:
         ended_by = EndedBy(str(info.get("ended_by", EndedBy.MISSION_COMPLETE.value)))
         error = info.get("error")
@@ -259,14 +259,17 @@ def _assemble(
 def _probe_row_lines(
     lines: list[tuple[int, float, str, list[Any]]],
     gt_ns: list[int],
+    gt_pose: list[tuple[float, float, float]],
     modes: Any,
     tf: _TfHistory,
 ) -> RowLineSamples:
     """Row-line samples as the mission's probe takes them, replayed from the bag.
 
     At each sample instant, while in-row, the latest ``/row_lines`` message is taken
-    once (a new header stamp), with ``T_map_nav`` looked up at that instant; a
-    message with neither wall, or whose frame is not in TF yet, gives no sample.
+    once (a new header stamp). ``T_map_nav`` is the navigation frame as the robot
+    perceives it: ground truth ∘ (TF ``nav → base_link`` at that instant)⁻¹ (see
+    :class:`RowLineSamples`). A message with neither wall, or whose frame is not in
+    TF yet, gives no sample.
     """
     log_times = [entry[0] for entry in lines]
     last_stamp: float | None = None
@@ -274,13 +277,14 @@ def _probe_row_lines(
     left: list[tuple[float, float]] = []
     right: list[tuple[float, float]] = []
     nav: list[tuple[float, float, float]] = []
-    for t_ns, mode in zip(gt_ns, modes, strict=True):
+    for t_ns, truth, mode in zip(gt_ns, gt_pose, modes, strict=True):
         j = bisect_right(log_times, t_ns) - 1
         if mode != "inrow" or j < 0 or lines[j][1] == last_stamp:
             continue
         _log, stamp_s, frame, markers = lines[j]
         last_stamp = stamp_s
-        t_map_nav = tf.lookup("map", frame, t_ns)
+        robot_in_nav = tf.lookup(frame, "base_link", t_ns)
+        t_map_nav = None if robot_in_nav is None else Pose2D(*truth) @ robot_in_nav.inverse()
         walls: dict[int, tuple[float, float]] = {}
         for marker in markers:
             line = row_line_of_marker(marker)

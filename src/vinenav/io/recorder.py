@@ -33,9 +33,11 @@ name; a topic whose type has none is skipped and listed in
 :attr:`Recorder.skipped_topics`. Ground truth never travels on the stack's bus:
 the mission hands it to :meth:`write_ground_truth`.
 
-Log times are sim time (``Clock.now_ns``), header stamps the messages' own sim
-stamps. The bag is written inside a hidden ``.<name>.partial`` sibling and moved
-to ``out_dir`` by :meth:`close`, so a bag directory that exists is complete.
+Transforms already in the TF buffer when recording starts (static ones set at
+startup) are written first. Log times are sim time (``Clock.now_ns``), header
+stamps the messages' own sim stamps. The bag is written inside a hidden
+``.<name>.partial`` sibling and moved to ``out_dir`` by :meth:`close`, so a bag
+directory that exists is complete.
 """
 
 from __future__ import annotations
@@ -135,6 +137,8 @@ class Recorder:
         self.skipped_topics: dict[str, str] = {}
         """Bus topics not recorded (no ROS form), with their vinenav type name."""
         self._closed = False
+        for transform in tf.transforms():  # set before recording began (static ones)
+            self._on_tf(transform, tf.is_static(transform.child_frame_id))
         bus.tap(self._on_bus)
         tf.listen(self._on_tf)
 

@@ -59,18 +59,24 @@ def scan_clear_cells(
     resolution_m: float,
     shape: tuple[int, int],
 ) -> IntArray:
-    """Flat indices of the cells crossed by the clearing rays (duplicates allowed)."""
+    """Flat indices of the cells crossed by the clearing rays (duplicates allowed).
+
+    Samples every ``resolution_m`` along each kept ray, computed in cell units.
+    """
     step = max(1, math.floor(resolution_m / max(max_range_m * abs(angle_increment_rad), 1e-9)))
-    keep = slice(None, None, step)
-    d, length = dirs[keep], clear_len_m[keep]
-    n_samples = max(1, math.ceil(max_range_m / resolution_m))
-    t = start_m + resolution_m * np.arange(n_samples, dtype=np.float64)
-    valid = t[None, :] < length[:, None]
-    x = origin_xy[0] + d[:, 0:1] * t[None, :]
-    y = origin_xy[1] + d[:, 1:2] * t[None, :]
-    return points_to_cells(
-        np.column_stack([x[valid], y[valid]]), grid_origin_xy, resolution_m, shape
-    )
+    d = dirs[::step].astype(np.float32)
+    length = clear_len_m[::step]
+    n_samples = max(1, math.ceil(float(length.max(initial=0.0)) / resolution_m))
+    k = np.arange(n_samples, dtype=np.float32)
+    valid = (start_m + resolution_m * k)[None, :] < length[:, None]
+    fx = (origin_xy[0] - grid_origin_xy[0] + d[:, 0] * start_m) / resolution_m
+    fy = (origin_xy[1] - grid_origin_xy[1] + d[:, 1] * start_m) / resolution_m
+    ix = np.floor(fx[:, None] + d[:, 0:1] * k[None, :])[valid].astype(np.intp)
+    iy = np.floor(fy[:, None] + d[:, 1:2] * k[None, :])[valid].astype(np.intp)
+    ny, nx = shape
+    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+    out: IntArray = iy[inside] * nx + ix[inside]
+    return out
 
 
 def points_to_cells(

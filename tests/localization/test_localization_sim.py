@@ -152,3 +152,19 @@ def test_20m_outlier_fix_is_rejected(disturbed: Drive) -> None:
 def test_gnss_fusion_needs_an_origin() -> None:
     with pytest.raises(LocalizationError, match="origin"):
         Localization(Bus(), TfBuffer(), Clock(), use_gnss=True, origin=None)
+
+
+def test_without_gnss_only_the_odom_filter_publishes() -> None:
+    world = load_world()
+    bus, tf, clock = Bus(), TfBuffer(), Clock()
+    ex = Executor(clock)
+    sim = Simulator(world, bus, tf, clock, seed=3)
+    sim.attach(ex)
+    loc = Localization(bus, tf, clock, use_gnss=False, origin=None)
+    loc.attach(ex)
+    ex.run_for(2.0)
+    assert loc.map_pose is None
+    assert bus.latest("/odometry/global", Odometry) is None
+    assert not tf.can_transform("map", "odom")
+    assert bus.count("/odometry/filtered") == 101  # 50 Hz from t = 0 to 2 s
+    assert tf.lookup("odom", "base_link").distance_to(loc.odom_pose) == 0.0

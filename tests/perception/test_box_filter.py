@@ -6,9 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.perception.synthetic import point_scan, wall_scan
 from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, LaserScan
 from vinenav.io.config import ConfigError, parse_config
 from vinenav.perception import (
     BoxFilterConfig,
@@ -94,3 +97,62 @@ def test_chain_rejects_mixed_frames_and_bad_config() -> None:
         parse_config(
             PerceptionConfig, {"boxes": [{"box_frame": "laser"}, {"box_frame": "base_link"}]}
         )
+
+
+def _reference_chain(scan: LaserScan, T: Pose2D, boxes: tuple[BoxFilterConfig, ...]) -> np.ndarray:
+    """Beam-by-beam transcription of laser_filters' LaserScanBoxFilter, chained."""
+    ranges = scan.ranges.copy()
+    for box in boxes:
+        out = ranges.copy()
+        for i, r in enumerate(ranges):
+            if not (np.isfinite(r) and scan.range_min_m <= r < scan.range_max_m):
+                continue  # not projected by laser_geometry
+            a = scan.angle_min_rad + i * scan.angle_increment_rad
+            x, y = T.transform_point(r * math.cos(a), r * math.sin(a))
+            inside = box.min_x < x < box.max_x and box.min_y < y < box.max_y
+            inside = inside and box.min_z < 0.0 < box.max_z
+            if inside != box.invert:
+                out[i] = np.nan
+        ranges = out
+    return ranges
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 12.0) | st.just(math.inf), min_size=5, max_size=60),
+    st.lists(
+        st.tuples(
+            st.floats(-5, 5), st.floats(0.1, 6), st.floats(-5, 5), st.floats(0.1, 6), st.booleans()
+        ),
+        min_size=1,
+        max_size=4,
+    ),
+    st.floats(-1.0, 1.0),
+    st.floats(-math.pi, math.pi),
+)
+def test_chain_matches_a_beam_by_beam_transcription(
+    ranges: list[float],
+    boxes: list[tuple[float, float, float, float, bool]],
+    tx: float,
+    yaw: float,
+) -> None:
+    scan = LaserScan(
+        header=Header(0.0, "laser"),
+        angle_min_rad=-2.0,
+        angle_max_rad=-2.0 + 0.07 * (len(ranges) - 1),
+        angle_increment_rad=0.07,
+        time_increment_s=0.0,
+        scan_time_s=0.1,
+        range_min_m=0.05,
+        range_max_m=10.0,
+        ranges=np.array(ranges),
+    )
+    cfgs = tuple(
+        BoxFilterConfig(min_x=x0, max_x=x0 + w, min_y=y0, max_y=y0 + h, invert=inv)
+        for x0, w, y0, h, inv in boxes
+    )
+    T = Pose2D(tx, 0.3, yaw)
+    got = box_filter_chain(scan, T, cfgs).ranges
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(_reference_chain(scan, T, cfgs)))
+    kept = ~np.isnan(got)
+    np.testing.assert_array_equal(got[kept], scan.ranges[kept])

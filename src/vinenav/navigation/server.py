@@ -121,7 +121,7 @@ class Navigator:
         self.tree: BtTree | None = None
         self._tree_source: str | None = None
         self._handle: GoalHandle | None = None
-        self._pending_scan: LaserScan | None = None
+        self._pending_scans: list[LaserScan] = []
         self._latest_scan: LaserScan | None = None
         self._pending_cloud: PointCloud2 | None = None
         self._last_global_update_s = -math.inf
@@ -136,7 +136,7 @@ class Navigator:
         executor.add_task("navigation.server", rate, self.spin_once, priority=40)
 
     def _on_scan(self, scan: LaserScan) -> None:
-        self._pending_scan = scan
+        self._pending_scans.append(scan)
         self._latest_scan = scan
 
     def _on_cloud(self, cloud: PointCloud2) -> None:
@@ -144,21 +144,20 @@ class Navigator:
 
     # -- costmaps ----------------------------------------------------------------------------
     def update_costmaps(self, now_s: float) -> None:
-        """Fold the newest scan and wall cloud into the costmaps."""
+        """Fold the scans received since the last update and the newest wall cloud in."""
         core = self.core
         if self._pending_cloud is not None:
             core.update_cloud(self._pending_cloud)
             self._pending_cloud = None
         local = core.local_costmap
         robot_local = core.robot_pose(local.frame)
-        scan = self._pending_scan
+        scans, self._pending_scans = self._pending_scans, []
         if robot_local is not None:
             if local.config.rolling_window:
                 local.update_origin(robot_local.x_m, robot_local.y_m)
-            if scan is not None:
+            for scan in scans:
                 self._fold_scan(local, scan)
             local.update_costs()
-        self._pending_scan = None
         period = 1.0 / core.global_costmap.config.update_frequency_hz
         if now_s - self._last_global_update_s >= period - 1e-9:
             self._last_global_update_s = now_s

@@ -28,6 +28,7 @@ class Bench:
         self.core = NavigationCore(
             self.bus, self.tf, self.clock, NavigatorConfig(), global_frame="map"
         )
+        self.core.local_costmap.update_origin(0.0, 0.0)  # the rolling window around the robot
 
     def move(self, robot: Pose2D) -> None:
         self.tf.set_transform("odom", "base_link", robot, self.clock.now_s)
@@ -178,3 +179,43 @@ def test_is_stuck_after_the_progress_window() -> None:
     bench.move(Pose2D(0.7, 0.0))
     bench.core.observe_pose(bench.clock.now_s)
     assert tree.tick() is F
+
+
+def test_default_navbt_recovers_six_times_then_fails() -> None:
+    """A goal outside the global costmap: planning can never succeed.
+
+    Per recovery round (robot standing still, no simulator)::
+
+        t (s)   root  what runs
+        0.00    R     plan F, ClearGlobal-Context, plan F → Clearing S (retry 1),
+                      plan F → Spin R
+        10.0x   R     Spin F (timeout) → Wait R          (same tick)
+        15.0x   R     Wait S (retry 2) → plan F → BackUp R
+        25.1x   R     BackUp F → IsStuck F → Clearing S (retry 3) → plan F → Spin R
+        ...                 (Spin, Wait, BackUp, Clearing, Spin, Wait: retry 6)
+        65.xx   F     plan F, no retries left
+    """
+    bench = Bench()
+    registry = default_registry()
+    register_nodes(registry)
+    tree = load_tree(DEFAULT_NAV_TREE, registry)
+    tree.setup(BtContext.of(bench.clock, bench.core, blackboard=tree.blackboard))
+    tree.blackboard.set("goals", goals((500.0, 0.0)))
+    statuses = []
+    for _ in range(2000):
+        statuses.append(tree.tick())
+        if statuses[-1] is not R:
+            break
+        bench.clock.advance(0.05)
+    assert statuses[-1] is F
+    assert set(statuses[:-1]) == {R}
+    ran = [
+        "Clearing" if e.name == "ClearLocalCostmap-Subtree" else e.name
+        for e in bench.core.events
+        if e.kind == "behavior" or e.name == "ClearLocalCostmap-Subtree"
+    ]
+    assert ran == ["Clearing", "Spin", "Wait", "BackUp"] * 2 + ["Clearing", "Spin", "Wait"]
+    assert bench.core.last_error[0] == PlannerErrorCode.GOAL_OUTSIDE_MAP
+    assert bench.core.number_of_recoveries == 8
+    t_end = bench.clock.now_s
+    assert t_end == pytest.approx(3 * 10.0 + 3 * 5.0 + 2 * 10.0, abs=0.5)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,7 +13,6 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, PointCloud2, PoseStamped
 from vinenav.core.tf import TfBuffer
 from vinenav.navigation import GoalHandle, Navigator, NavigatorConfig
-from vinenav.navigation.config import CostmapConfig
 from vinenav.sim.collision import FootprintChecker
 from vinenav.sim.simulator import Simulator
 from vinenav.world.config import WorldConfig
@@ -60,19 +58,7 @@ def make_rig(world_config: WorldConfig, *, nav_config: NavigatorConfig | None = 
     executor = Executor(clock)
     sim = Simulator(world, bus, tf, clock, seed=1, tf_mode="ground_truth")
     if nav_config is None:
-        xmin, ymin, xmax, ymax = world.bounds()
-        pad = 8.0
-        nav_config = NavigatorConfig(
-            global_costmap=CostmapConfig(
-                global_frame="map",
-                rolling_window=False,
-                origin_x_m=math.floor(xmin - pad),
-                origin_y_m=math.floor(ymin - pad),
-                width_m=math.ceil(xmax - xmin + 2 * pad),
-                height_m=math.ceil(ymax - ymin + 2 * pad),
-                update_frequency_hz=1.0,
-            )
-        )
+        nav_config = NavigatorConfig().with_global_bounds(world.bounds())
     nav = Navigator(bus, tf, clock, nav_config)
     sim.attach(executor)
     nav.attach(executor)

@@ -96,3 +96,13 @@ def test_every_parameter_is_documented() -> None:
     table = params_table(NavigatorConfig)
     assert "`controller.desired_linear_vel` | `0.5`" in table
     assert "`local_costmap.inflation_layer.inflation_radius_m` | `0.8`" in table
+
+
+def test_global_costmap_sized_to_world_bounds() -> None:
+    cfg = NavigatorConfig().with_global_bounds((-5.0, -7.0, 25.0, 13.0), margin_m=5.0)
+    g = cfg.global_costmap
+    assert (g.origin_x_m, g.origin_y_m) == pytest.approx((-10.0, -12.0))
+    assert g.origin_x_m + g.width_m >= 30.0
+    assert g.origin_y_m + g.height_m >= 18.0
+    with pytest.raises(ConfigError, match="bad bounds"):
+        NavigatorConfig().with_global_bounds((1.0, 0.0, 0.0, 1.0))

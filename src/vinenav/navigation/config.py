@@ -9,9 +9,11 @@ scaling 4.0, the footprint of DESIGN.md §4); those fields say so.
 
 from __future__ import annotations
 
+import math
+
 from pydantic import Field, field_validator, model_validator
 
-from vinenav.io.config import ConfigModel
+from vinenav.io.config import ConfigError, ConfigModel
 
 #: Nav2 footprint of the Jackal (DESIGN.md §4): ±0.254 m × ±0.2159 m around base_link.
 JACKAL_FOOTPRINT: tuple[tuple[float, float], ...] = (
@@ -302,6 +304,27 @@ class NavigatorConfig(ConfigModel):
     goal_checker: GoalCheckerConfig = Field(default_factory=GoalCheckerConfig)
     progress_checker: ProgressCheckerConfig = Field(default_factory=ProgressCheckerConfig)
     behaviors: BehaviorConfig = Field(default_factory=BehaviorConfig)
+
+    def with_global_bounds(
+        self, bounds: tuple[float, float, float, float], *, margin_m: float = 8.0
+    ) -> NavigatorConfig:
+        """A copy whose global costmap covers ``(xmin, ymin, xmax, ymax)`` plus a margin."""
+        xmin, ymin, xmax, ymax = bounds
+        if not (xmin < xmax and ymin < ymax and margin_m >= 0.0):
+            raise ConfigError(f"global costmap: bad bounds {bounds} or margin {margin_m}")
+        res = self.global_costmap.resolution_m
+        ox = math.floor((xmin - margin_m) / res) * res
+        oy = math.floor((ymin - margin_m) / res) * res
+        costmap = self.global_costmap.model_copy(
+            update={
+                "origin_x_m": ox,
+                "origin_y_m": oy,
+                "width_m": math.ceil((xmax + margin_m - ox) / res) * res,
+                "height_m": math.ceil((ymax + margin_m - oy) / res) * res,
+            }
+        )
+        return self.model_copy(update={"global_costmap": costmap})
+
     default_nav_through_poses_bt_xml: str = Field(
         "",
         description="path of the default NavBT; empty = the packaged "

@@ -10,8 +10,8 @@ Delay: BT.CPP's Delay uses a wall-clock timer thread, vinenav's the sim clock. B
 trees use ``delay_msec="5"``, so the activation's first tick returns RUNNING in
 both (5 ms is far longer than one BT.CPP tick; with 0 ms its timer thread
 sometimes fires inside the tick). After a BT.CPP tick in which a Delay started,
-the test waits (``Tree.sleep``, woken by the timer's wake-up signal, then 1 ms for
-timers due in the same pass) until the timer has fired, while vinenav's sim clock
+the test waits for the timer's wake-up signal (``Tree.sleep``), and until 2 ms past
+the time every timer of that tick was due, so that all have fired, while vinenav's sim clock
 advances 0.1 s per tick: the delay has then elapsed in both. Which ticks start a
 Delay is read from vinenav's trace; were it wrong, BT.CPP's timing would drift and
 the statuses would differ, so this cannot hide a mismatch. ``tick_exactly_once``
@@ -49,16 +49,31 @@ class Leaf:
 class Node:
     tag: str
     children: list[Leaf | Node] = field(default_factory=list)
+    attrs: str = ""
 
 
-def _trees() -> st.SearchStrategy[Leaf | Node]:
+@st.composite
+def _parallel(draw: st.DrawFn, children: st.SearchStrategy[Leaf | Node]) -> Node:
+    kids = draw(st.lists(children, min_size=1, max_size=4))
+    success = draw(st.sampled_from([-1, *range(1, len(kids) + 1)]))
+    failure = draw(st.sampled_from([-1, *range(1, len(kids) + 1)]))
+    return Node("Parallel", kids, f' success_count="{success}" failure_count="{failure}"')
+
+
+def _trees(
+    composites: tuple[str, ...] = COMPOSITES,
+    decorators: tuple[str, ...] = DECORATORS,
+    parallel: bool = False,
+) -> st.SearchStrategy[Leaf | Node]:
     leaf = st.text(alphabet="SFR", min_size=1, max_size=4).map(Leaf)
 
     def extend(children: st.SearchStrategy[Leaf | Node]) -> st.SearchStrategy[Leaf | Node]:
         composite = st.builds(
-            Node, st.sampled_from(COMPOSITES), st.lists(children, min_size=1, max_size=4)
+            Node, st.sampled_from(composites), st.lists(children, min_size=1, max_size=4)
         )
-        decorator = st.builds(Node, st.sampled_from(DECORATORS), children.map(lambda c: [c]))
+        decorator = st.builds(Node, st.sampled_from(decorators), children.map(lambda c: [c]))
+        if parallel:
+            return composite | decorator | _parallel(children)
         return composite | decorator
 
     return st.recursive(leaf, extend, max_leaves=10)
@@ -77,7 +92,7 @@ def _xml(tree: Leaf | Node, ours: bool, counter: list[int]) -> str:
         if ours:
             return f'<DiffLeaf name="L{index}" script="{tree.script}"/>'
         return f'<L{index} name="L{index}"/>'
-    attrs = f' delay_msec="{DELAY_MS}"' if tree.tag == "Delay" else ""
+    attrs = f' delay_msec="{DELAY_MS}"' if tree.tag == "Delay" else tree.attrs
     inner = "".join(_xml(child, ours, counter) for child in tree.children)
     return f"<{tree.tag}{attrs}>{inner}</{tree.tag}>"
 
@@ -164,8 +179,10 @@ def _run_btcpp(tree: Leaf | Node, delay_ticks: set[int]) -> tuple[list[str], lis
     for tick in range(1, TICKS + 1):
         statuses.append(loaded.tick_exactly_once().name)
         if tick in delay_ticks:
-            loaded.sleep(200)
-            time.sleep(0.001)
+            # Every timer started in this tick is due DELAY_MS after the tick at most.
+            due_s = time.perf_counter() + DELAY_MS / 1000.0
+            loaded.sleep(200)  # woken by the first timer
+            time.sleep(max(0.0, due_s - time.perf_counter()) + 0.002)
     loaded.halt_tree()
     return statuses, log
 
@@ -184,6 +201,26 @@ def test_same_statuses_and_leaf_traces_as_btcpp(tree: Leaf | Node) -> None:
     assert ours_log == theirs_log[: len(ours_log)]
     # The final halt_tree() of BT.CPP only adds halts.
     assert all(kind == "halt" for kind, _ in theirs_log[len(ours_log) :])
+
+
+@settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    derandomize=True,
+)
+@given(
+    _trees(
+        decorators=(*DECORATORS, "ForceSuccess", "ForceFailure", "KeepRunningUntilFailure"),
+        parallel=True,
+    )
+)
+def test_more_nodes_match_btcpp(tree: Leaf | Node) -> None:
+    """Beyond the issue's set: Parallel, ForceSuccess/Failure, KeepRunningUntilFailure."""
+    ours_status, ours_log, delay_ticks = _run_ours(tree)
+    theirs_status, theirs_log = _run_btcpp(tree, delay_ticks)
+    assert ours_status == theirs_status
+    assert ours_log == theirs_log[: len(ours_log)]
 
 
 def test_a_known_tree_matches() -> None:

@@ -7,6 +7,7 @@ seconds; ``test_tiny_campaign_with_the_mission`` runs the real mission.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import signal
@@ -207,3 +208,20 @@ def test_bad_campaign_is_rejected(
 ) -> None:
     with pytest.raises(CampaignError, match=message):
         run_campaign(_cfg(tmp_path / "c", tiny_world, **kw))
+
+
+def test_progress_bar_shows_done_total_and_failures(tmp_path: Path, tiny_world: Path) -> None:
+    from rich.console import Console
+
+    from vinenav.evaluation.campaign import RichProgress
+
+    buf = io.StringIO()
+    console = Console(file=buf, force_terminal=True, width=200, color_system=None)
+    run_campaign(
+        _cfg(tmp_path / "camp", tiny_world, jobs=1, run_fn=campaign_fns.raising_run),
+        progress=RichProgress(console),
+    )
+    text = buf.getvalue()
+    assert "4/4" in text
+    assert "failed: 2" in text
+    assert "ETA" in text

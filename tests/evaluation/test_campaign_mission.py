@@ -126,3 +126,34 @@ def test_recorded_mission_bag_gives_the_run_metrics(
     metrics = {k: metrics[k] for k in from_bag}  # the run adds a few keys of its own
     assert_same_metrics(json.loads(json.dumps(from_bag)), metrics)
     assert main(["report", "--from-bag", str(bag), "--out", str(tmp_path / "m.json")]) == 0
+
+
+def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "vinenav.cli.main", "campaign", "--scenarios", "standard"]
+    cmd += ["--runs", "4", "--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
+    proc = subprocess.Popen(
+        cmd,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 120.0
+    while not list(out.rglob("metrics.json")):
+        assert proc.poll() is None, "campaign ended before Ctrl-C"
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+    _stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "run the same command again to resume" in stderr
+    done = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
+    for path in done:
+        json.loads(path.read_text())
+    assert len(done) < 8
+    assert main(cmd[3:]) == 0
+    assert len(list(out.rglob("metrics.json"))) == 8
+    for path, mtime in done.items():
+        assert path.stat().st_mtime_ns == mtime, f"{path} was redone"

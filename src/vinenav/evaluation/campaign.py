@@ -333,7 +333,7 @@ class LineProgress(ProgressSink):
 class RichProgress(ProgressSink):
     """A rich progress bar: done/total, failures so far, elapsed and ETA (wall time)."""
 
-    def __init__(self) -> None:
+    def __init__(self, console: Any = None) -> None:
         from rich.console import Console
         from rich.progress import (
             BarColumn,
@@ -353,7 +353,7 @@ class RichProgress(ProgressSink):
             TextColumn("ETA"),
             TimeRemainingColumn(),
             TextColumn("{task.fields[last]}"),
-            console=Console(stderr=True),
+            console=console if console is not None else Console(stderr=True),
         )
         self._task: Any = None
 
@@ -478,7 +478,21 @@ def _pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
     try:
         yield pool
     except BaseException:
+        # Ctrl-C or an error in the parent: stop now. Runs in flight are abandoned
+        # (their directories hold no metrics.json and are redone on resume).
         pool.shutdown(wait=False, cancel_futures=True)
+        _terminate_workers(pool)
         raise
     else:
         pool.shutdown(wait=True)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    terminate = getattr(pool, "terminate_workers", None)  # Python ≥ 3.14
+    if terminate is not None:
+        terminate()
+        return
+    processes = getattr(pool, "_processes", None) or {}  # earlier: the pool's own table
+    for process in list(processes.values()):
+        if process.is_alive():
+            process.terminate()

@@ -298,3 +298,24 @@ def test_blackboard_scopes_and_root_keys() -> None:
     child.set("own", 1)
     assert not root.has("own")
     assert grandchild.get("own") == 1
+
+
+def test_absurd_depth_and_size_are_tree_errors() -> None:
+    deep = "<Inverter>" * 300 + "<Flag/>" + "</Inverter>" * 300
+    with pytest.raises(TreeError, match="nested deeper than 200 levels"):
+        load_tree(
+            f'<root BTCPP_format="4"><BehaviorTree ID="M">{deep}</BehaviorTree></root>', registry()
+        )
+    fan = "<Sequence>" + '<SubTree ID="B"/>' * 30 + "</Sequence>"
+    trees = "".join(
+        f'<BehaviorTree ID="{a}"><Sequence>'
+        + f'<SubTree ID="{b}"/>' * 50
+        + "</Sequence></BehaviorTree>"
+        for a, b in (("B", "C"), ("C", "D"))
+    )
+    xml = (
+        f'<root BTCPP_format="4" main_tree_to_execute="A"><BehaviorTree ID="A">{fan}</BehaviorTree>'
+        f'{trees}<BehaviorTree ID="D"><Flag/></BehaviorTree></root>'
+    )
+    with pytest.raises(TreeError, match="more than 20000 nodes"):
+        load_tree(xml, registry())

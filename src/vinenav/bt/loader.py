@@ -29,6 +29,10 @@ from vinenav.bt.subtree import SubTree
 from vinenav.bt.tree import BtTree
 from vinenav.bt.xmldoc import XmlElement, parse_xml
 
+#: Limits that keep a hostile or broken file from exhausting the stack or memory.
+MAX_DEPTH = 200
+MAX_NODES = 20_000
+
 _EXPLICIT_TAGS = frozenset({"Action", "Condition", "Control", "Decorator"})
 _SUBTREE_RESERVED = frozenset({"ID", "name", "_autoremap"})
 #: BT.CPP 4 pre/post-condition scripts; vinenav does not run BT.CPP scripts.
@@ -153,6 +157,7 @@ class _Builder:
         self.document = document
         self.registry = registry
         self.converters: dict[Any, Converter] = registry.converters
+        self.node_count = 0
 
     def error(self, message: str, element: XmlElement, path: str) -> TreeError:
         return TreeError(message, file=self.document.file, line=element.line, node_path=path)
@@ -166,6 +171,13 @@ class _Builder:
     def build(
         self, element: XmlElement, blackboard: Blackboard, parent_path: str, stack: tuple[str, ...]
     ) -> BtNode:
+        self.node_count += 1
+        if self.node_count > MAX_NODES:
+            raise self.error(
+                f"more than {MAX_NODES} nodes (SubTrees included)", element, parent_path
+            )
+        if parent_path.count("/") >= MAX_DEPTH:
+            raise self.error(f"nested deeper than {MAX_DEPTH} levels", element, parent_path)
         if element.tag == "SubTree":
             return self.build_subtree(element, blackboard, parent_path, stack)
         attrs = dict(element.attrs)

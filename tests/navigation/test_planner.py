@@ -150,3 +150,13 @@ def test_legs_of_very_different_lengths_plan_the_same_as_one_by_one() -> None:
     )
     assert cost == pytest.approx(single)
     assert np.allclose(path[-1, :2], [26.0, 0.0])
+
+
+def test_stacked_edges_stay_inside_their_grid() -> None:
+    from vinenav.navigation.planner import grid_edges
+
+    stack = np.random.default_rng(0).integers(0, 256, size=(3, 4, 5)).astype(np.uint8)
+    weight, dest = grid_edges(stack, cost_travel_multiplier=W, allow_unknown=True)
+    owner = np.repeat(np.arange(3), 4 * 5 * 8)
+    assert (dest // (4 * 5) == owner).all()
+    assert weight.shape == dest.shape == (3 * 4 * 5 * 8,)

@@ -80,7 +80,9 @@ def grid_edges(
     entry_pad[:, 1:-1, 1:-1] = np.where(
         ok, cost_travel_multiplier * grids / MAX_NON_OBSTACLE, np.inf
     )
-    ids_pad = np.zeros((n_grids, ny + 2, nx + 2), dtype=np.int32)
+    # moves off a grid point at that grid's first cell (weight inf): ids stay in-block
+    ids_pad = np.empty((n_grids, ny + 2, nx + 2), dtype=np.int32)
+    ids_pad[:] = (np.arange(n_grids, dtype=np.int32) * (ny * nx))[:, None, None]
     ids_pad[:, 1:-1, 1:-1] = np.arange(grids.size, dtype=np.int32).reshape(grids.shape)
     dest = np.empty((n_grids, ny, nx, 8), dtype=np.int32)
     weight = np.empty((n_grids, ny, nx, 8), dtype=np.float64)
@@ -214,10 +216,9 @@ def plan_leg(
 def plan_legs(costmap: Costmap2D, points: FloatArray, config: PlannerConfig) -> list[GridPath]:
     """Cheapest paths between consecutive (N + 1, 2) points.
 
-    All legs are searched in one Dijkstra call over the block-diagonal graph of
-    their windows, stacked and padded to one shape (one block per leg, so each
-    search stays in its block); a leg without a path in its window falls back to
-    :func:`plan_leg`'s wider windows.
+    The windows of all legs are stacked, padded to one shape, and their edges built
+    in one vectorised pass; each leg is then one Dijkstra over its block. A leg
+    without a path in its window falls back to :func:`plan_leg`'s wider windows.
     """
     shape = (costmap.size_y, costmap.size_x)
     margin = math.ceil(config.window_margin_m / costmap.resolution_m)
@@ -245,18 +246,25 @@ def plan_legs(costmap: Costmap2D, points: FloatArray, config: PlannerConfig) -> 
         allow_unknown=config.allow_unknown,
         valid=inside,
     )
-    n = stack.size
-    graph = csr_matrix((weight, dest, np.arange(0, 8 * n + 1, 8, dtype=np.int32)), shape=(n, n))
-    dist, pred = dijkstra(graph, directed=True, indices=sources, return_predecessors=True)
+    block = height * width
+    indptr = np.arange(0, 8 * block + 1, 8, dtype=np.int32)
+    searches = []
+    for k in range(len(legs)):  # one small Dijkstra per block: outputs stay block-sized
+        edges = slice(8 * k * block, 8 * (k + 1) * block)
+        graph = csr_matrix((weight[edges], dest[edges] - k * block, indptr), shape=(block, block))
+        searches.append(
+            dijkstra(graph, directed=True, indices=sources[k] - k * block, return_predecessors=True)
+        )
     out: list[GridPath] = []
     for k, ((iy, ix), (y0, _y1, x0, _x1)) in enumerate(zip(legs, windows, strict=True)):
         s, g = sources[k], targets[k]
         if s == g:
             out.append(GridPath(np.array([[iy[0], ix[0]]], dtype=np.intp), 0.0))
-        elif np.isfinite(dist[k, g]):
-            local = _walk(pred[k], s, g) - k * height * width
+        elif np.isfinite(searches[k][0][g - k * block]):
+            dist, pred = searches[k]
+            local = _walk(pred, s - k * block, g - k * block)
             cells = np.column_stack(np.divmod(local, width)) + np.array([y0, x0])
-            out.append(GridPath(cells.astype(np.intp), float(dist[k, g])))
+            out.append(GridPath(cells.astype(np.intp), float(dist[g - k * block])))
         else:
             out.append(plan_leg(costmap, points[k], points[k + 1], config))
     return out

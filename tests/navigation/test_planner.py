@@ -10,7 +10,7 @@ from vinenav.navigation.config import PlannerConfig
 from vinenav.navigation.costmap import LETHAL_OBSTACLE, MAX_NON_OBSTACLE, Costmap2D
 from vinenav.navigation.errors import PlannerErrorCode, PlanningError
 from vinenav.navigation.inflation import inflate
-from vinenav.navigation.planner import plan_through_poses, shortest_grid_path
+from vinenav.navigation.planner import grid_edges, plan_through_poses, shortest_grid_path
 
 W = 2.0
 
@@ -153,8 +153,6 @@ def test_legs_of_very_different_lengths_plan_the_same_as_one_by_one() -> None:
 
 
 def test_stacked_edges_stay_inside_their_grid() -> None:
-    from vinenav.navigation.planner import grid_edges
-
     stack = np.random.default_rng(0).integers(0, 256, size=(3, 4, 5)).astype(np.uint8)
     weight, dest = grid_edges(stack, cost_travel_multiplier=W, allow_unknown=True)
     owner = np.repeat(np.arange(3), 4 * 5 * 8)

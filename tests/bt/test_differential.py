@@ -234,3 +234,69 @@ def test_a_known_tree_matches() -> None:
     assert ours[1] == theirs[1][: len(ours[1])]
     assert "RUNNING" in ours[0]
     assert "FAILURE" in ours[0]
+
+
+SUBTREE_SCOPES = """\
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <SetBlackboard value="parent" output_key="local"/>
+      <SubTree ID="Remapped" inner="{shared}" literal="42"/>
+      <SubTree ID="Isolated"/>
+      <SubTree ID="Auto" _autoremap="true"/>
+      <SubTree ID="Nested" deep="{from_nested}"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Remapped">
+    <Sequence>
+      <SetBlackboard value="from-remapped" output_key="inner"/>
+      <SetBlackboard value="remapped-local" output_key="local"/>
+      <SetBlackboard value="overwritten" output_key="literal"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Isolated">
+    <Sequence>
+      <SetBlackboard value="isolated" output_key="local"/>
+      <SetBlackboard value="isolated" output_key="shared"/>
+      <SetBlackboard value="to-root" output_key="@rooted"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Auto">
+    <Sequence>
+      <SetBlackboard value="auto" output_key="auto_key"/>
+      <SetBlackboard value="auto-private" output_key="_private"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Nested">
+    <SubTree ID="Leaf" value="{deep}" _autoremap="true"/>
+  </BehaviorTree>
+  <BehaviorTree ID="Leaf">
+    <Sequence>
+      <SetBlackboard value="nested" output_key="value"/>
+      <SetBlackboard value="nested-auto" output_key="nested_auto"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
+"""
+
+
+def test_subtree_blackboards_match_btcpp() -> None:
+    """Remapped, literal, isolated, autoremapped, private, @root and nested SubTree keys:
+    the root blackboard ends with the same entries in both engines (literal writes only;
+    behaviortreepy's SetBlackboard cannot copy ``{key}`` values)."""
+    factory = bt.BehaviorTreeFactory()
+    theirs_tree = factory.create_tree_from_text(SUBTREE_SCOPES)
+    assert theirs_tree.tick_while_running().name == "SUCCESS"
+    board = theirs_tree.root_blackboard()
+    theirs = {key: board.get_string(key) for key in board.get_keys()}
+    ours_tree = load_tree(SUBTREE_SCOPES, default_registry())
+    ours_tree.setup(BtContext(clock=Clock()))
+    assert ours_tree.tick() is Status.SUCCESS
+    assert ours_tree.blackboard.as_dict() == theirs
+    assert theirs == {
+        "auto_key": "auto",
+        "from_nested": "nested",
+        "local": "parent",
+        "rooted": "to-root",
+        "shared": "from-remapped",
+    }

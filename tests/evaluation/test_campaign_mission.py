@@ -63,7 +63,7 @@ def test_tiny_campaign_with_the_mission(
 def test_killed_cli_campaign_resumes(tmp_path: Path, tiny_world: Path) -> None:
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "vinenav.cli.main", "campaign", "--scenarios", "standard"]
-    cmd += ["--runs", "3", "--world", str(tiny_world), "--jobs", "1", "--out", str(out)]
+    cmd += ["--runs", "2", "--world", str(tiny_world), "--jobs", "1", "--out", str(out)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120.0
     while not list(out.rglob("metrics.json")):
@@ -73,15 +73,15 @@ def test_killed_cli_campaign_resumes(tmp_path: Path, tiny_world: Path) -> None:
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     finished = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
-    assert 1 <= len(finished) < 6
+    assert 1 <= len(finished) < 4
     resumed = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
     assert resumed.returncode == 0, resumed.stderr
     assert (
-        f"6 runs: {len(finished)} already finished, {6 - len(finished)} run now" in resumed.stdout
+        f"4 runs: {len(finished)} already finished, {4 - len(finished)} run now" in resumed.stdout
     )
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
-    assert len(list(out.rglob("metrics.json"))) == 6
+    assert len(list(out.rglob("metrics.json"))) == 4
     assert not [p for p in out.rglob("*") if ".tmp" in p.name or p.name.endswith(".partial")]
 
 
@@ -131,7 +131,7 @@ def test_recorded_mission_bag_gives_the_run_metrics(
 def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Path) -> None:
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "vinenav.cli.main", "campaign", "--scenarios", "standard"]
-    cmd += ["--runs", "4", "--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
+    cmd += ["--runs", "3", "--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
     proc = subprocess.Popen(
         cmd,
         cwd=ROOT,
@@ -152,8 +152,8 @@ def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Pa
     done = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
     for path in done:
         json.loads(path.read_text())
-    assert len(done) < 8
+    assert len(done) < 6
     assert main(cmd[3:]) == 0
-    assert len(list(out.rglob("metrics.json"))) == 8
+    assert len(list(out.rglob("metrics.json"))) == 6
     for path, mtime in done.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"

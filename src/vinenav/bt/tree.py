@@ -93,6 +93,8 @@ class BtTree:
         context = self._context
         if context is None:
             raise TreeError("tick() before setup(context)", file=self.file, node_path=self.name)
+        if self._sink:
+            self._record(context.clock.now_s)  # transitions made between ticks (e.g. a halt)
         root = self.root
         for _ in root.tick():
             pass

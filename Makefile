@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/vinenav --help
+	$(BIN)/vinenav run --algorithm lidar --scenario standard --seed 0 --out runs/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2

@@ -173,12 +173,12 @@ def test_goal_updater_inrow_and_endrow(env: Any) -> None:
     tf.set_transform("local", "base_link", Pose2D(18.0, 0.0, 0.0), 0.0)
     bb.set("inrow", True)
     bb.set("row_ends", 0)
-    inrow = _node(CustomGoalUpdaterAction, bb, ctx, inrow="{inrow}", frame_id="local")
+    inrow = _node(CustomGoalUpdaterAction, bb, ctx, inrow="true", frame_id="local")
     endrow = _node(
         CustomGoalUpdaterAction,
         bb,
         ctx,
-        inrow="{inrow}",
+        inrow="false",
         frame_id="local",
         extra_goals="true",
         goals_number="4",
@@ -202,8 +202,14 @@ def test_goal_updater_inrow_and_endrow(env: Any) -> None:
     bb.set("row_ends", 2)
     assert _tick(endrow) is S
     assert bb.get("goals")[-2].pose.y_m == pytest.approx(-3.2)
-    # 5. lines in another frame than the goals' → F
+    # 5. the same turn again (a retry) → S, the same goals although the robot moved
+    tf.set_transform("local", "base_link", Pose2D(19.0, 0.5, 1.0), 1.0)
+    first_goals = bb.get("goals")
+    assert _tick(endrow) is S
+    assert bb.get("goals") == first_goals
+    # 6. lines in another frame than the goals' → F
     _lines(bus, frame="map")
+    bb.set("row_ends", 3)
     assert _tick(endrow) is F
 
 

@@ -30,7 +30,8 @@ class CustomGoalUpdaterAction(BtNode):
     """Updates goals based on current navigation data (Table 3.1).
 
     Ports:
-        inrow (in, bool): the navigation mode; selects the in-row or end-row goals.
+        inrow (in, bool): which goals: in-row (true) or end-row (false); the main trees
+            set it literally in each subtree.
         frame_id (in, str, default ``map``): navigation frame of the goals.
         lines_topic (in, str, default ``/row_lines``): the averaged row lines.
         delta_x_m (in, float, default 2.0): Δx of eq. 3.3 (its sign follows the travel).
@@ -43,7 +44,9 @@ class CustomGoalUpdaterAction(BtNode):
             k-th turn goes to the first side for odd k, the other for even k.
         goals (out, list[PoseStamped], default ``{goals}``).
 
-    Returns SUCCESS with the goals written; FAILURE without both row lines or TF.
+    End-row goals are computed once per turn (per ``row_ends`` value): a retried end
+    row gets the same goals. Returns SUCCESS with the goals written; FAILURE without
+    both row lines or TF.
     Services: Bus, TfBuffer.
     """
 
@@ -67,6 +70,8 @@ class CustomGoalUpdaterAction(BtNode):
         self._bus = context.require(Bus)
         self._tf = context.require(TfBuffer)
         self._clock = context.clock
+        self._endrow_turn: int | None = None
+        self._endrow_goals: list[PoseStamped] = []
 
     def update(self) -> Status:
         frame = str(self.get_input("frame_id"))
@@ -77,12 +82,19 @@ class CustomGoalUpdaterAction(BtNode):
             robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
         except TfError:
             return Status.FAILURE
+        inrow = bool(self.get_input("inrow"))
+        turn = int(self.get_input("row_ends"))
+        if not inrow and turn == self._endrow_turn and self._endrow_goals:
+            # A retried end row drives the same trajectory; the navigator drops the
+            # goals already passed (RemovePassedGoals).
+            self.set_output("goals", list(self._endrow_goals))
+            return Status.SUCCESS
         first = str(self.get_input("first_turn"))
         if first not in ("left", "right"):
             raise self.error(f"first_turn must be left or right, got {first!r}")
         try:
             axes = row_axes(lines, robot)
-            if bool(self.get_input("inrow")):
+            if inrow:
                 poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
             else:
                 extra = bool(self.get_input("extra_goals"))
@@ -91,14 +103,15 @@ class CustomGoalUpdaterAction(BtNode):
                     axes,
                     goals_number=int(self.get_input("goals_number")),
                     theta_tot_rad=math.radians(float(self.get_input("theta_tot_deg"))),
-                    turn_left=turn_is_left(
-                        max(1, int(self.get_input("row_ends"))), first_turn_left=first == "left"
-                    ),
+                    turn_left=turn_is_left(max(1, turn), first_turn_left=first == "left"),
                     exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
                     entry_m=float(self.get_input("entry_distance_m")) if extra else 0.0,
                 )
         except GoalComputationError:
             return Status.FAILURE
         header = Header(self._clock.now_s, frame)
-        self.set_output("goals", [PoseStamped(header, p) for p in poses])
+        goals = [PoseStamped(header, p) for p in poses]
+        if not inrow:
+            self._endrow_turn, self._endrow_goals = turn, goals
+        self.set_output("goals", goals)
         return Status.SUCCESS

@@ -244,7 +244,15 @@ def _endrow(
 
 
 def _wall_lines_map(world: WorldLike, row: RowLike) -> FloatArray:
-    """The two walls bounding ``row`` as a (2, 2, 2) array of segment end points (map)."""
+    """The two walls bounding ``row`` as a (2, 2, 2) array of segment end points (map).
+
+    The row's ``right_wall``/``left_wall`` when it names them, else the two walls
+    nearest its centre line.
+    """
+    by_index = {w.index: w for w in world.walls}
+    bounding = [getattr(row, "right_wall", None), getattr(row, "left_wall", None)]
+    if all(isinstance(i, int) and i in by_index for i in bounding):
+        return np.stack([np.asarray(by_index[i].line, dtype=np.float64)[[0, -1]] for i in bounding])  # type: ignore[index]
     frame = row_frame(row)
     scored: list[tuple[float, FloatArray]] = []
     for wall in world.walls:

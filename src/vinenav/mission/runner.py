@@ -112,8 +112,41 @@ def load_mission_world(spec: MissionSpec) -> World:
     return World.from_config(cfg)
 
 
+#: m, 1/m: inflation of the planner's (global) costmap in the rows (docs/decisions.md).
+ROW_INFLATION_RADIUS_M = 1.5
+ROW_COST_SCALING_FACTOR = 3.0
+#: rad: the end-row trajectory's last goal is reached within this heading error.
+ROW_ENTRY_YAW_TOLERANCE_RAD = 0.1
+
+
 def _navigator_config(spec: MissionSpec) -> NavigatorConfig:
+    """The navigator's parameters for the mission.
+
+    The global costmap's inflation reaches the middle of the row, so the corridor's
+    cost valley is its centre line and the planner's path (hence the robot) follows
+    it; with the default radius the middle ±0.35 m costs nothing, and a path to an
+    in-row goal runs straight and jogs sideways only at its end, which the robot —
+    whose goal moves ahead with it — never reaches. The goal checker's heading
+    tolerance is 0.1 rad (Nav2: 0.25): the robot enters the next row aligned, so the
+    walls lie one on each side of it (a wall crossing the robot's heading inside the
+    box filter cannot be clustered, §3.2.2).
+    """
     cfg = NavigatorConfig()
+    inflation = cfg.global_costmap.inflation_layer.model_copy(
+        update={
+            "inflation_radius_m": ROW_INFLATION_RADIUS_M,
+            "cost_scaling_factor": ROW_COST_SCALING_FACTOR,
+        }
+    )
+    checker = cfg.goal_checker.model_copy(
+        update={"yaw_goal_tolerance": ROW_ENTRY_YAW_TOLERANCE_RAD}
+    )
+    cfg = cfg.model_copy(
+        update={
+            "global_costmap": cfg.global_costmap.model_copy(update={"inflation_layer": inflation}),
+            "goal_checker": checker,
+        }
+    )
     if spec.speed_mps is None:
         return cfg
     controller = cfg.controller.model_copy(update={"desired_linear_vel": spec.speed_mps})
@@ -158,7 +191,9 @@ def mission_perception_config() -> PerceptionConfig:
     being at the end of the row; the x_max test still ends a row on time.
     """
     default = PerceptionConfig()
-    end = default.end_of_row.model_copy(update={"deviation_scans": END_OF_ROW_DEVIATION_SCANS})
+    end = default.end_of_row.model_copy(
+        update={"deviation_scans": END_OF_ROW_DEVIATION_SCANS, "missing_line_is_deviation": False}
+    )
     return default.model_copy(update={"end_of_row": end})
 
 

@@ -34,7 +34,7 @@
       <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
       <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
       <RowLinesNodeAction name="RowLines" frame_id="map" detect_end="false"/>
-      <CustomGoalUpdaterAction name="InRowGoal" inrow="{inrow}" frame_id="map" delta_x_m="2.0"
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="map" delta_x_m="2.0"
                                goals="{goals}"/>
       <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
     </PipelineSequence>
@@ -53,7 +53,7 @@
         <Sequence name="EndrowNav">
           <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
           <setBlackboardBoolAction name="DisableGPSCheck" key="{gps_check}" value="false"/>
-          <CustomGoalUpdaterAction name="EndRowGoals" inrow="{inrow}" frame_id="map"
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="map"
                                    goals_number="6" theta_tot_deg="180" extra_goals="false"
                                    first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
           <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>

@@ -48,7 +48,7 @@
       <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
       <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
       <RowLinesNodeAction name="RowLines" frame_id="local" detect_end="true" inrow="{inrow}"/>
-      <CustomGoalUpdaterAction name="InRowGoal" inrow="{inrow}" frame_id="local" delta_x_m="2.0"
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="local" delta_x_m="2.0"
                                goals="{goals}"/>
       <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
     </PipelineSequence>
@@ -70,7 +70,7 @@
         </Sequence>
         <Sequence name="EndrowNav">
           <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
-          <CustomGoalUpdaterAction name="EndRowGoals" inrow="{inrow}" frame_id="local"
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="local"
                                    goals_number="6" theta_tot_deg="180" extra_goals="true"
                                    exit_distance_m="1.0" entry_distance_m="1.5"
                                    first_turn="left" row_ends="{row_ends}" goals="{goals}"/>

@@ -18,6 +18,7 @@ import pytest
 from tests.evaluation.test_bag_reader import assert_same_metrics
 from vinenav.cli.main import main
 from vinenav.evaluation.bag_reader import read_bag
+from vinenav.evaluation.figures import read_trajectory
 from vinenav.evaluation.metrics import compute_metrics
 from vinenav.world import load_world
 
@@ -49,6 +50,11 @@ def test_tiny_campaign_with_the_mission(
         assert g["endrow"]["accuracy_pct"]["mean"] == 100.0
     assert len(list((out / "figures").glob("*.png"))) == 9
     for run in (out / "tiny").iterdir():
+        traj = read_trajectory(run / "trajectory.csv")  # what the trajectory figure draws
+        assert traj is not None
+        assert traj.est_xy is not None
+        assert len(traj.true_xy) > 50
+        assert float(traj.true_xy[:, 0].max()) > 7.0  # drove the 8 m row
         assert {"metrics.json", "trajectory.csv", "trajectory.png"} <= {
             p.name for p in run.iterdir()
         }

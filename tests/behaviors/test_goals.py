@@ -126,3 +126,12 @@ def test_missing_line_raises() -> None:
     lines = RowLines(Header(0.0, "map"), RowLine(0.0, 1.0, 0.0, 1.0), None)
     with pytest.raises(GoalComputationError, match="both row lines"):
         row_axes(lines, Pose2D())
+
+
+def test_latched_travel_direction_survives_a_spun_robot() -> None:
+    # The robot was spun 120° by a recovery but the row is still driven toward +x.
+    robot = Pose2D(5.0, -0.3, math.radians(120.0))
+    lines = _lines(-1.4, 1.4)  # RowLines from the spun robot: its left is the −y line
+    g = inrow_goal(robot, row_axes(lines, robot, sign=1), 2.0)
+    assert g.x_m == pytest.approx(7.0)
+    assert g.y_m == pytest.approx(-0.3 + (1.7 - 1.1) / 2.8)

@@ -16,6 +16,7 @@ from vinenav.behaviors.goals import (
     endrow_goals,
     inrow_goal,
     row_axes,
+    travel_sign,
     turn_is_left,
 )
 from vinenav.bt.context import BtContext
@@ -44,7 +45,9 @@ class CustomGoalUpdaterAction(BtNode):
             k-th turn goes to the first side for odd k, the other for even k.
         goals (out, list[PoseStamped], default ``{goals}``).
 
-    End-row goals are computed once per turn (per ``row_ends`` value): a retried end
+    In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
+    robot's heading on the row's first tick and kept for the row. End-row goals are
+    computed once per turn (per ``row_ends`` value): a retried end
     row gets the same goals. Returns SUCCESS with the goals written; FAILURE without
     both row lines or TF.
     Services: Bus, TfBuffer.
@@ -72,6 +75,8 @@ class CustomGoalUpdaterAction(BtNode):
         self._clock = context.clock
         self._endrow_turn: int | None = None
         self._endrow_goals: list[PoseStamped] = []
+        self._inrow_turn: int | None = None
+        self._inrow_sign = 1
 
     def update(self) -> Status:
         frame = str(self.get_input("frame_id"))
@@ -93,7 +98,11 @@ class CustomGoalUpdaterAction(BtNode):
         if first not in ("left", "right"):
             raise self.error(f"first_turn must be left or right, got {first!r}")
         try:
-            axes = row_axes(lines, robot)
+            if inrow and turn != self._inrow_turn:
+                # A new row: its travel direction is latched from the heading at entry,
+                # so a recovery that spins the robot never reverses it (eq. 3.4).
+                self._inrow_turn, self._inrow_sign = turn, travel_sign(robot.yaw_rad)
+            axes = row_axes(lines, robot, sign=self._inrow_sign if inrow else None)
             if inrow:
                 poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
             else:

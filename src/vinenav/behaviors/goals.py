@@ -72,16 +72,25 @@ def _distance(line: RowLine, x_m: float, y_m: float) -> float:
     return abs(line.m * x_m - y_m + line.q_m) / math.hypot(line.m, 1.0)
 
 
-def row_axes(lines: RowLines, robot: Pose2D) -> RowAxes:
-    """Travel axes and (d0, d1) from the averaged lines (``left`` = the robot's left)."""
+def row_axes(lines: RowLines, robot: Pose2D, *, sign: int | None = None) -> RowAxes:
+    """Travel axes and (d0, d1) from the averaged lines (``left`` = the robot's left).
+
+    ``sign`` is the travel direction along x (+1/−1); None takes it from the robot's
+    heading (eq. 3.4).
+    """
     left, right = lines.left, lines.right
     if left is None or right is None:
         raise GoalComputationError("both row lines are needed to compute a goal")
     m_avg = 0.5 * (left.m + right.m)
-    sign = travel_sign(robot.yaw_rad)
+    if sign is None:
+        sign = travel_sign(robot.yaw_rad)
+    elif sign not in (1, -1):
+        raise GoalComputationError(f"sign must be +1 or -1, got {sign}")
     heading = math.atan2(sign * m_avg, float(sign))
     d0 = _distance(left, robot.x_m, robot.y_m)
     d1 = _distance(right, robot.x_m, robot.y_m)
+    if sign != travel_sign(robot.yaw_rad):
+        d0, d1 = d1, d0  # RowLines' left/right follow the heading; the axes the travel
     if not (math.isfinite(d0) and math.isfinite(d1)) or d0 + d1 <= 0.0:
         raise GoalComputationError(f"degenerate row-line distances d0={d0}, d1={d1}")
     return RowAxes(heading, d0, d1)

@@ -42,7 +42,9 @@ def register(subparsers: Any) -> None:
         help="output directory (default: runs/<algorithm>-<scenario>-<seed>)",
     )
     p.add_argument(
-        "--timeout-s", type=float, default=600.0, help="sim-time budget, s (default 600)"
+        "--timeout-s",
+        type=float,
+        help="sim-time budget, s (default 600, or 10 s per metre of row when more)",
     )
     p.add_argument("--record", action="store_true", help="also write a rosbag2 (MCAP) to DIR/bag")
     p.set_defaults(func=run)

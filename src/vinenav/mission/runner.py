@@ -330,7 +330,7 @@ class _Mission:
 
     # ------------------------------------------------------------------ loop
     def run(self, progress: ProgressCallback | None) -> None:
-        timeout = self.spec.timeout_s
+        timeout = self.spec.budget_s(self.rows, self.world.config.vineyard.row_length_m)
         try:
             while self.ended_by is None:
                 if self.clock.now_s >= timeout - 1e-9:

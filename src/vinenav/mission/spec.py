@@ -21,6 +21,12 @@ ALGORITHMS: tuple[str, ...] = ("gnss", "lidar")
 SCENARIOS: tuple[str, ...] = ("standard", "misaligned", "teleop")
 
 
+#: s, the default sim-time budget (§4.2.2's three rows take about three minutes).
+DEFAULT_TIMEOUT_S = 600.0
+#: s per metre of row to cover, for missions longer than the thesis'.
+TIMEOUT_S_PER_ROW_M = 10.0
+
+
 class MissionError(VinenavError):
     """A mission that cannot be set up (bad rows, unreadable tree or world)."""
 
@@ -47,7 +53,13 @@ class MissionSpec(ConfigModel):
     tree_file: str | None = Field(
         None, description="main BT XML; None = the packaged main_<algorithm>.xml"
     )
-    timeout_s: float = Field(600.0, gt=0.0, le=86_400.0, description="s of sim time, budget")
+    timeout_s: float | None = Field(
+        None,
+        gt=0.0,
+        le=86_400.0,
+        description="s of sim time, budget; None = 600 s, or 10 s per metre of row to "
+        "cover when that is more (the thesis world: 3 × 20 m → 600 s)",
+    )
     main_bt_rate_hz: float = Field(10.0, gt=0.0, le=100.0, description="Hz, main BT (§4.2.2)")
     misaligned_offset_m: float = Field(
         -1.0, ge=-1.5, le=1.5, description="m, lateral start offset of `misaligned` (§4.2.3)"
@@ -55,6 +67,12 @@ class MissionSpec(ConfigModel):
     record_dir: str | None = Field(
         None, description="write a rosbag2 (MCAP) recording of the run to this directory"
     )
+
+    def budget_s(self, rows: int, row_length_m: float) -> float:
+        """The sim-time budget (s) of a mission over ``rows`` rows of ``row_length_m``."""
+        if self.timeout_s is not None:
+            return self.timeout_s
+        return max(DEFAULT_TIMEOUT_S, TIMEOUT_S_PER_ROW_M * rows * row_length_m)
 
     @property
     def label(self) -> str:

@@ -61,14 +61,19 @@ def _recorder_rate(tmp: Path) -> tuple[float, float]:
     return n / (t1 - t0), len(scans) / (t2 - t1)
 
 
-def _publish(campaign: Path) -> Path:
-    """Copy the campaign's report and figures to docs/results/thesis-campaign*."""
+def _publish(campaign: Path, note: str) -> Path:
+    """Copy the campaign's report and figures to docs/results/thesis-campaign*.
+
+    ``note`` (how and when the campaign was run) goes under the report's title.
+    """
     figures = RESULTS / "thesis-campaign" / FIGURES_DIR
     if figures.exists():
         shutil.rmtree(figures)
     shutil.copytree(campaign / FIGURES_DIR, figures)
     text = (campaign / "report.md").read_text(encoding="utf-8")
     text = text.replace(f"]({FIGURES_DIR}/", f"](thesis-campaign/{FIGURES_DIR}/")
+    title, _, rest = text.partition("\n")
+    text = f"{title}\n\n{note}\n{rest}"
     out = RESULTS / "thesis-campaign.md"
     out.write_text(text, encoding="utf-8")
     return out
@@ -103,7 +108,12 @@ def main() -> None:
             f"parent CPU {time.process_time() - c0:.1f} s"
         )
         if os.environ.get("VINENAV_BENCH_PUBLISH") == "1":
-            print(f"  published {_publish(out)}")
+            note = (
+                f"*Produced by `benchmarks/bench_campaign.py` (`VINENAV_BENCH_PUBLISH=1 make "
+                f"bench`): the equivalent of `vinenav campaign --runs {runs} --jobs 2`, "
+                f"{result.done} runs in {wall:.0f} s of wall time on 2 shared cores.*\n"
+            )
+            print(f"  published {_publish(out, note)}")
     finally:
         if tmp_dir is not None:
             tmp_dir.cleanup()

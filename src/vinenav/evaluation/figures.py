@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -296,9 +297,16 @@ def comparison_figure(
             if pub is None:
                 continue
             colour = _ALGO_COLOURS.get(algo, "black")
+            halo = [patheffects.withStroke(linewidth=4, foreground="white")]
             if key == "success_rate_pct":  # the thesis' rate is over all its scenarios
                 ax.axhline(
-                    pub, color=colour, ls="--", lw=1, label=f"thesis {algorithm_label(algo)}"
+                    pub,
+                    color=colour,
+                    ls="--",
+                    lw=1.5,
+                    zorder=4,
+                    path_effects=halo,
+                    label=f"thesis {algorithm_label(algo)}",
                 )
             elif "standard" in scenarios:  # time and path: standard conditions only
                 x0 = x[scenarios.index("standard")] + offset
@@ -309,6 +317,8 @@ def comparison_figure(
                     colors=colour,
                     linestyles="--",
                     lw=2,
+                    zorder=4,
+                    path_effects=halo,
                     label=f"thesis {algorithm_label(algo)} (standard)",
                 )
         ax.set_xticks(x, scenarios)

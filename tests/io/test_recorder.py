@@ -238,3 +238,23 @@ def test_aborted_bag_leaves_nothing(tmp_path: Path) -> None:
         raise RuntimeError("mission crashed")
     assert not out.exists()
     assert not partial_path(out).exists()
+
+
+def test_planar_covariance_goes_to_x_y_yaw_of_the_6x6() -> None:
+    from vinenav.io.ros_types import covariance_3x3, covariance_6x6
+
+    cov = np.arange(1.0, 10.0).reshape(3, 3)
+    full = covariance_6x6(cov).reshape(6, 6)
+    idx = [0, 1, 5]  # x, y, yaw in ROS' (x, y, z, roll, pitch, yaw)
+    np.testing.assert_array_equal(full[np.ix_(idx, idx)], cov)
+    assert np.count_nonzero(full) == 9
+    np.testing.assert_array_equal(covariance_3x3(full.reshape(36)), cov)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5, math.pi - 1e-9])
+def test_quaternion_round_trips_yaw(yaw: float) -> None:
+    from vinenav.io.ros_types import RosConverter
+
+    q = RosConverter().quaternion(yaw)
+    assert math.hypot(q.z, q.w) == pytest.approx(1.0)
+    assert yaw_of_quaternion(q.x, q.y, q.z, q.w) == pytest.approx(yaw, abs=1e-12)

@@ -60,6 +60,8 @@ RIGHT_ID = 1
 
 #: Indices of (x, y, yaw) in ROS' 6×6 (x, y, z, roll, pitch, yaw) covariance.
 _PLANAR_INDEX = np.array([0, 1, 5])
+#: The same 3×3 block as flat indices into the row-major 36-vector.
+_PLANAR_FLAT = (6 * _PLANAR_INDEX[:, None] + _PLANAR_INDEX[None, :]).reshape(9)
 
 
 def humble_typestore() -> Typestore:
@@ -352,9 +354,9 @@ class RosConverter:
 
 def covariance_6x6(cov_3x3: FloatArray) -> FloatArray:
     """Row-major 36-vector of ROS' 6×6 covariance from a 3×3 over (x, y, yaw)."""
-    full = np.zeros((6, 6))
-    full[np.ix_(_PLANAR_INDEX, _PLANAR_INDEX)] = np.asarray(cov_3x3, dtype=np.float64)
-    return full.reshape(36)
+    full = np.zeros(36)
+    full[_PLANAR_FLAT] = np.asarray(cov_3x3, dtype=np.float64).reshape(9)
+    return full
 
 
 def covariance_3x3(cov_36: FloatArray) -> FloatArray:

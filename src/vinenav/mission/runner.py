@@ -16,6 +16,7 @@ identity for position agnostic. Ground truth is read only by the probe, for the
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -117,9 +118,33 @@ ROW_INFLATION_RADIUS_M = 1.5
 ROW_COST_SCALING_FACTOR = 3.0
 #: rad: the end-row trajectory's last goal is reached within this heading error.
 ROW_ENTRY_YAW_TOLERANCE_RAD = 0.1
+#: m, added around the field in the planner's grid.
+GLOBAL_MARGIN_M = 3.0
 
 
-def _navigator_config(spec: MissionSpec) -> NavigatorConfig:
+def _global_window(world: World, algorithm: str) -> dict[str, float]:
+    """The planner's fixed grid: a square around the start that holds the whole field.
+
+    Its half-side is the distance from the start to the farthest plant plus the
+    headland, in any orientation: for position agnostic ``map`` is the odometry frame
+    (the start at its origin, turned by the unknown row heading). Grids wider than
+    64 m use 0.1 m cells to keep the planner's costmap updates cheap.
+    """
+    start = world.start_pose()
+    centre = (0.0, 0.0) if algorithm == "lidar" else (start.x_m, start.y_m)
+    c = world.circles
+    reach = float(np.max(np.hypot(c[:, 0] - start.x_m, c[:, 1] - start.y_m) + c[:, 2]))
+    half = math.ceil(reach + world.config.vineyard.headland_m + GLOBAL_MARGIN_M)
+    return {
+        "width_m": 2.0 * half,
+        "height_m": 2.0 * half,
+        "origin_x_m": centre[0] - half,
+        "origin_y_m": centre[1] - half,
+        "resolution_m": 0.05 if 2 * half <= 64 else 0.1,
+    }
+
+
+def _navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
     """The navigator's parameters for the mission.
 
     The global costmap's inflation reaches the middle of the row, so the corridor's
@@ -129,7 +154,8 @@ def _navigator_config(spec: MissionSpec) -> NavigatorConfig:
     whose goal moves ahead with it — never reaches. The goal checker's heading
     tolerance is 0.1 rad (Nav2: 0.25): the robot enters the next row aligned, so the
     walls lie one on each side of it (a wall crossing the robot's heading inside the
-    box filter cannot be clustered, §3.2.2).
+    box filter cannot be clustered, §3.2.2). The planner's grid covers the field
+    around the start (:func:`_global_window`).
     """
     cfg = NavigatorConfig()
     inflation = cfg.global_costmap.inflation_layer.model_copy(
@@ -141,9 +167,12 @@ def _navigator_config(spec: MissionSpec) -> NavigatorConfig:
     checker = cfg.goal_checker.model_copy(
         update={"yaw_goal_tolerance": ROW_ENTRY_YAW_TOLERANCE_RAD}
     )
+    window = _global_window(world, spec.algorithm)
     cfg = cfg.model_copy(
         update={
-            "global_costmap": cfg.global_costmap.model_copy(update={"inflation_layer": inflation}),
+            "global_costmap": cfg.global_costmap.model_copy(
+                update={"inflation_layer": inflation, **window}
+            ),
             "goal_checker": checker,
         }
     )
@@ -223,7 +252,7 @@ class _Mission:
         if not use_gnss:
             self.tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
         self.navigator = Navigator(
-            self.bus, self.tf, self.clock, _navigator_config(spec), global_frame="map"
+            self.bus, self.tf, self.clock, _navigator_config(spec, world), global_frame="map"
         )
         try:
             self.tree = _load_tree(spec)

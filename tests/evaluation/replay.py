@@ -37,15 +37,18 @@ def record_to_bag(record: RunRecord, out: Path) -> Path:
     lines = record.row_lines
     j = 0
     last_mode: str | None = None
-    last_nav: tuple[float, float, float] | None = None
     for i, t in enumerate(record.t_s):
         clock.advance_to(seconds_to_ns(float(t)))
+        truth = Pose2D(*map(float, record.true_pose[i]))
+        est = Pose2D(*map(float, record.est_pose[i]))
         while j < len(lines) and seconds_to_ns(float(lines.t_s[j])) <= clock.now_ns:
-            nav = tuple(float(v) for v in lines.nav_in_map[j])
-            frame = "map" if nav == (0.0, 0.0, 0.0) else "local"
-            if frame == "local" and nav != last_nav:
-                tf.set_transform("map", "local", Pose2D(*nav), clock.now_s)
-                last_nav = nav  # type: ignore[assignment]
+            # The frame the stack published, from the perceived one the record holds:
+            # perceived = truth ∘ (published⁻¹ ∘ est)⁻¹  ⇒  published = est ∘ truth⁻¹ ∘ perceived
+            published = est @ truth.inverse() @ Pose2D(*map(float, lines.nav_in_map[j]))
+            identity = max(abs(published.x_m), abs(published.y_m), abs(published.yaw_rad)) < 1e-9
+            frame = "map" if identity else "local"
+            if not identity:
+                tf.set_transform("map", "local", published, clock.now_s)
             bus.publish(
                 "/row_lines",
                 RowLines(Header(clock.now_s, frame), _line(lines.left[j]), _line(lines.right[j])),
@@ -55,9 +58,7 @@ def record_to_bag(record: RunRecord, out: Path) -> Path:
         if mode != last_mode:
             bus.publish("/navigation_mode", String(mode))
             last_mode = mode
-        est = record.est_pose[i]
-        tf.set_transform("odom", "base_link", Pose2D(*map(float, est)), clock.now_s)
-        true = record.true_pose[i]
-        rec.write_ground_truth(clock.now_s, Pose2D(*map(float, true)), Twist(0.5))
+        tf.set_transform("odom", "base_link", est, clock.now_s)
+        rec.write_ground_truth(clock.now_s, truth, Twist(0.5))
     rec.write_run_info(clock.now_s, run_info_of(record))
     return rec.close()

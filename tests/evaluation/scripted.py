@@ -105,20 +105,23 @@ def scripted_record(
     detections = tuple(
         EndRowDetection(float(t[i]), float(xy[i, 0]), float(xy[i, 1])) for i in detections_at
     )
-    # Row lines once per second inside each row, in the navigation frame.
+    # Row lines once per second inside each row. The navigation frame the stack
+    # publishes is the ESTIMATED pose at row entry (lidar: `local`) or `map` (gnss);
+    # the record holds it as the robot perceives it (RowLineSamples): truth ∘
+    # (estimate in the navigation frame)⁻¹, and the lines are the true walls seen
+    # in that perceived frame, plus noise.
     lt, left, right, nav = [], [], [], []
     for index, i0, i1 in row_spans:
         row = world.row(index)
-        p0 = true_pose[i0]
-        frame = (
-            Pose2D(float(p0[0]), float(p0[1]), float(p0[2])) if algorithm == "lidar" else Pose2D()
-        )
+        published = Pose2D(*map(float, est_pose[i0])) if algorithm == "lidar" else Pose2D()
         walls = (
             (row.left_wall, row.right_wall)
             if row.direction > 0
             else (row.right_wall, row.left_wall)
         )
         for i in range(i0 + 5, i1, int(RATE_HZ)):
+            est_in_nav = published.inverse() @ Pose2D(*map(float, est_pose[i]))
+            frame = Pose2D(*map(float, true_pose[i])) @ est_in_nav.inverse()
             ml, ql = _wall_mq(world, walls[0], frame)
             mr, qr = _wall_mq(world, walls[1], frame)
             noise = rng.normal(0.0, [0.01, 0.03, 0.01, 0.03])

@@ -3,7 +3,8 @@
 Frames: ``map`` → ``odom`` → ``base_link`` → ``laser``, plus ``local`` (child of
 ``map``), the dynamic navigation frame of the position-agnostic algorithm (§3.4.3).
 Each child has one parent; ``set_transform`` replaces the latest value (no
-interpolation: every consumer runs on the same deterministic clock).
+interpolation: every consumer runs on the same deterministic clock). Lookups are
+memoised until the next ``set_transform`` (the same arithmetic, done once).
 
 ``lookup(target, source)`` returns ``T_target_source``: the pose of ``source`` in
 ``target``, which maps points from ``source`` into ``target``.
@@ -33,6 +34,9 @@ class TfBuffer:
         self._stamp_s: dict[str, float] = {}
         self._static: dict[str, bool] = {}
         self._listeners: list[TfListener] = []
+        # Chains to the root, computed once per frame between two set_transform calls.
+        self._chains: dict[str, tuple[str, Pose2D]] = {}
+        self._lookups: dict[tuple[str, str], Pose2D] = {}
 
     def set_transform(
         self, parent: str, child: str, pose: Pose2D, stamp_s: float, *, static: bool = False
@@ -47,6 +51,8 @@ class TfBuffer:
             raise TfError(f"making {parent!r} the parent of {child!r} would close a loop")
         if not pose.is_finite():
             raise TfError(f"transform {parent!r} -> {child!r} is not finite: {pose}")
+        self._chains.clear()
+        self._lookups.clear()
         self._parent[child] = parent
         self._transform[child] = pose
         self._stamp_s[child] = stamp_s
@@ -82,11 +88,17 @@ class TfBuffer:
         """Return ``T_target_source``."""
         if target == source:
             return Pose2D()
+        key = (target, source)
+        cached = self._lookups.get(key)
+        if cached is not None:
+            return cached
         root_from_source = self._chain_to_root(source)
         root_from_target = self._chain_to_root(target)
         if root_from_source[0] != root_from_target[0]:
             raise TfError(f"frames {target!r} and {source!r} are not connected")
-        return root_from_target[1].inverse().compose(root_from_source[1])
+        out = root_from_target[1].inverse().compose(root_from_source[1])
+        self._lookups[key] = out
+        return out
 
     def is_static(self, child: str) -> bool:
         """True if the transform into ``child`` was last set with ``static=True``."""
@@ -102,6 +114,14 @@ class TfBuffer:
         ]
 
     def _chain_to_root(self, frame: str) -> tuple[str, Pose2D]:
+        cached = self._chains.get(frame)
+        if cached is not None:
+            return cached
+        chain = self._compose_chain(frame)
+        self._chains[frame] = chain
+        return chain
+
+    def _compose_chain(self, frame: str) -> tuple[str, Pose2D]:
         if not self.has_frame(frame):
             raise TfError(f"unknown frame {frame!r}")
         pose = Pose2D()

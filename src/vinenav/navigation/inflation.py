@@ -8,15 +8,18 @@ lethal cell::
     d ≤ ceil(r_inflation / res)·res → ⌊252 · exp(−k (d − r_inscribed))⌋
     otherwise                    → 0
 
-The distance comes from scipy's exact Euclidean distance transform instead of
-Nav2's wavefront; both give the distance to the nearest lethal cell centre.
+The distance comes from an exact separable squared distance transform, capped at
+the inflation reach (:func:`capped_squared_distance`), instead of Nav2's
+wavefront; both give the distance to the nearest lethal cell centre.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import distance_transform_edt
 
 from vinenav.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
@@ -44,6 +47,81 @@ def inflation_cost(
     return cost.astype(np.uint8)
 
 
+def inflation_table(
+    *,
+    resolution_m: float,
+    inscribed_radius_m: float,
+    inflation_radius_m: float,
+    cost_scaling_factor: float,
+) -> NDArray[np.uint8]:
+    """Cost by squared centre-to-centre distance (cells²), 0 … reach² (Nav2's cached costs).
+
+    ``reach = ceil(r_inflation / res) + 1`` cells; the last entry (reach²) is 0 and
+    stands for every farther cell.
+    """
+    reach = cells_within(inflation_radius_m, resolution_m) + 1
+    cap = reach * reach
+    table = inflation_cost(
+        np.sqrt(np.arange(cap + 1, dtype=np.float64)) * resolution_m,
+        resolution_m=resolution_m,
+        inscribed_radius_m=inscribed_radius_m,
+        inflation_radius_m=inflation_radius_m,
+        cost_scaling_factor=cost_scaling_factor,
+    )
+    table[cap] = 0
+    return table
+
+
+def capped_squared_distance(
+    lethal: NDArray[np.bool_], reach: int
+) -> NDArray[np.signedinteger[Any]]:
+    """min(d², reach²) per cell, d the distance (cells) to the nearest lethal cell centre.
+
+    Exact, separable (the squared Euclidean distance transform splits into a pass
+    along y and a pass along x): g²(y, x) = min over |dy| < reach of dy² + f(y + dy, x),
+    f = 0 on lethal cells and reach² elsewhere, then d² = min over |dx| < reach of
+    dx² + g²(y, x + dx). Offsets of reach cells or more cost at least reach², the
+    cap, and are skipped, so the work is O(cells · reach) array operations.
+    """
+    cap = reach * reach
+    # d² + dx² < 2·reach² fits in int16 for the usual reaches (half the memory traffic).
+    dtype = np.int16 if 2 * cap < np.iinfo(np.int16).max else np.int32
+    f = np.where(lethal, dtype(0), dtype(cap))
+    g2 = _min_plus_offsets(f, reach, cap, axis=0)
+    return _min_plus_offsets(g2, reach, cap, axis=1)
+
+
+def _min_plus_offsets(
+    f: NDArray[np.signedinteger[Any]], reach: int, cap: int, *, axis: int
+) -> NDArray[np.signedinteger[Any]]:
+    """out(i) = min over |k| < reach of k² + f(i + k) along ``axis`` (f = cap outside)."""
+    n = f.shape[axis]
+    pad_shape = list(f.shape)
+    pad_shape[axis] = n + 2 * (reach - 1)
+    padded = np.full(pad_shape, cap, dtype=f.dtype)
+    c0 = reach - 1
+    view = padded if axis == 1 else padded.T
+    src = f if axis == 1 else f.T
+    view[:, c0 : c0 + n] = src
+    out = f.copy()
+    out_view = out if axis == 1 else out.T
+    tmp = np.empty_like(src)
+    for k in range(1, reach):
+        np.minimum(view[:, c0 - k : c0 - k + n], view[:, c0 + k : c0 + k + n], out=tmp)
+        tmp += k * k
+        np.minimum(out_view, tmp, out=out_view)
+    return out
+
+
+def inflate_with_table(lethal: NDArray[np.bool_], table: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """Costs of a grid with lethal cells ``lethal``, looked up in an :func:`inflation_table`."""
+    if not lethal.any():
+        return np.zeros(lethal.shape, dtype=np.uint8)
+    reach = round(math.sqrt(len(table) - 1))
+    out: NDArray[np.uint8] = table.take(capped_squared_distance(lethal, reach))
+    return out
+
+
 def inflate(
     lethal: NDArray[np.bool_],
     *,
@@ -57,23 +135,13 @@ def inflate(
     Centre-to-centre distances are √(integer) cells, so the cost is looked up by the
     squared distance in a table of :func:`inflation_cost` (as Nav2 caches its costs).
     """
-    if not lethal.any():
-        return np.zeros(lethal.shape, dtype=np.uint8)
-    reach = cells_within(inflation_radius_m, resolution_m) + 1
-    cap = reach * reach
-    table = inflation_cost(
-        np.sqrt(np.arange(cap + 1, dtype=np.float64)) * resolution_m,
+    table = inflation_table(
         resolution_m=resolution_m,
         inscribed_radius_m=inscribed_radius_m,
         inflation_radius_m=inflation_radius_m,
         cost_scaling_factor=cost_scaling_factor,
     )
-    table[cap] = 0
-    distance_cells = distance_transform_edt(~lethal)
-    d2 = np.rint(distance_cells * distance_cells).astype(np.int32)
-    np.minimum(d2, cap, out=d2)
-    out: NDArray[np.uint8] = table[d2]
-    return out
+    return inflate_with_table(lethal, table)
 
 
 def inflate_region(

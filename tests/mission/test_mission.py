@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vinenav.evaluation.metrics import compute_metrics
 from vinenav.evaluation.output import run_timed, write_run
 from vinenav.mission.scenarios import start_config, teleop_plan
 from vinenav.mission.spec import MissionSpec
@@ -63,3 +64,15 @@ def test_teleop_plan_is_seeded_and_covers_rows_and_turns(seed: int) -> None:
         assert 0.25 <= abs(yaws[0]) <= 0.45  # pushed in yaw …
         assert np.sign(yaws[1]) == -np.sign(yaws[0])  # … and swerved back: shifted sideways
     assert teleop_plan(seed + 1, 5) != plan
+
+
+def test_lidar_misaligned_start_recovers_to_the_centre() -> None:
+    result = run_timed(MissionSpec(algorithm="lidar", scenario="misaligned", seed=0))
+    metrics = compute_metrics(result.record, result.world)
+    assert metrics["success"] is True, metrics["failure_reason"]
+    assert result.world.config.start.lateral_offset_m == pytest.approx(-0.885)
+    rows = metrics["center_deviation_m"]["per_row"]
+    # Row 1 starts 0.885 m off; rows 2 and 3 are driven near the centre (§4.2.4).
+    assert rows[0]["max"] >= 0.8
+    assert rows[1]["mean"] <= 0.1
+    assert rows[2]["mean"] <= 0.1

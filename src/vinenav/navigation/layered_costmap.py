@@ -4,8 +4,10 @@ The stateful wrapper of nav2_costmap_2d's ``LayeredCostmap`` around the pure
 functions of :mod:`~vinenav.navigation.layers` and
 :mod:`~vinenav.navigation.inflation`. The local costmap is a rolling window that
 follows the robot and is re-inflated whole at each update (120 × 120 cells by
-default); the global costmap is fixed and re-inflates only the band around the
-cells whose lethal state changed since the last update.
+default) unless its lethal cells are those of the last inflation and the costs are
+still that inflation's (then they are already the result); the global costmap is
+fixed and re-inflates only the band around the cells whose lethal state changed
+since the last update.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import LaserScan
 from vinenav.navigation.config import CostmapConfig
 from vinenav.navigation.costmap import Costmap2D, footprint_outline, inscribed_radius_m
-from vinenav.navigation.inflation import inflate, inflate_region
+from vinenav.navigation.inflation import inflate_region, inflate_with_table, inflation_table
 from vinenav.navigation.layers import (
     bbox_of_cells,
     points_to_cells,
@@ -52,6 +54,19 @@ class LayeredCostmap:
         self._dirty: list[IntArray] = []
         self.inscribed_radius_m = inscribed_radius_m(config.footprint)
         self.outline_m = footprint_outline(config.footprint, config.resolution_m)
+        infl = config.inflation_layer
+        self._table = inflation_table(
+            resolution_m=config.resolution_m,
+            inscribed_radius_m=self.inscribed_radius_m,
+            inflation_radius_m=infl.inflation_radius_m,
+            cost_scaling_factor=infl.cost_scaling_factor,
+        )
+        # Rolling window: the lethal grid and the costs of the last inflation, and the
+        # (cloud version, origin) the cloud was last rasterised for.
+        self._inflated_from = self._lethal.copy()
+        self._inflated_costs = self.costmap.costs.copy()
+        self._cloud_version = 0
+        self._rasterised_for: tuple[int, float, float] | None = None
 
     @property
     def frame(self) -> str:
@@ -123,6 +138,7 @@ class LayeredCostmap:
         if not self.config.point_cloud_layer.enabled:
             return
         self._cloud_xy = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+        self._cloud_version += 1
         if not self.config.rolling_window:
             self._rasterise_cloud()
 
@@ -131,19 +147,22 @@ class LayeredCostmap:
         cm = self.costmap
         infl = self.config.inflation_layer
         if self.config.rolling_window:
-            self._rasterise_cloud()
+            key = (self._cloud_version, cm.origin_x_m, cm.origin_y_m)
+            if key != self._rasterised_for:
+                self._rasterise_cloud()
+                self._rasterised_for = key
             self._dirty.clear()
             lethal = self.lethal
+            if np.array_equal(lethal, self._inflated_from) and np.array_equal(
+                cm.costs, self._inflated_costs
+            ):
+                return  # the costs are already those of these lethal cells
             if infl.enabled:
-                cm.costs = inflate(
-                    lethal,
-                    resolution_m=cm.resolution_m,
-                    inscribed_radius_m=self.inscribed_radius_m,
-                    inflation_radius_m=infl.inflation_radius_m,
-                    cost_scaling_factor=infl.cost_scaling_factor,
-                )
+                cm.costs = inflate_with_table(lethal, self._table)
             else:
                 cm.costs = np.where(lethal, np.uint8(254), np.uint8(0)).astype(np.uint8)
+            np.copyto(self._inflated_from, lethal)
+            np.copyto(self._inflated_costs, cm.costs)
             return
         if not self._dirty:
             return
@@ -173,6 +192,7 @@ class LayeredCostmap:
         self._lethal[:] = False
         self._cloud_xy = np.zeros((0, 2))
         self._cloud_cells = np.zeros(0, dtype=np.intp)
+        self._cloud_version += 1
         self._dirty.clear()
         self.costmap.costs[:] = 0
 

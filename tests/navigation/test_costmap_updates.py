@@ -1,0 +1,83 @@
+"""The rolling costmap's skipped re-inflations give the grid a full re-inflation gives."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, LaserScan
+from vinenav.navigation.config import CostmapConfig
+from vinenav.navigation.inflation import inflate
+from vinenav.navigation.layered_costmap import LayeredCostmap
+
+N_BEAMS = 271
+
+
+def _scan(ranges: np.ndarray) -> LaserScan:
+    return LaserScan(
+        Header(0.0, "laser"),
+        -math.radians(135),
+        math.radians(135),
+        math.radians(270) / (N_BEAMS - 1),
+        0.0,
+        0.1,
+        0.02,
+        30.0,
+        ranges,
+    )
+
+
+def _expected(layered: LayeredCostmap) -> np.ndarray:
+    infl = layered.config.inflation_layer
+    return inflate(
+        layered.lethal,
+        resolution_m=layered.config.resolution_m,
+        inscribed_radius_m=layered.inscribed_radius_m,
+        inflation_radius_m=infl.inflation_radius_m,
+        cost_scaling_factor=infl.cost_scaling_factor,
+    )
+
+
+def test_costs_equal_a_full_reinflation_after_every_update() -> None:
+    rng = np.random.default_rng(5)
+    layered = LayeredCostmap(CostmapConfig())
+    x_m = y_m = 0.0
+    scan = _scan(rng.uniform(0.5, 4.0, N_BEAMS))
+    cloud = rng.uniform(-3.0, 3.0, size=(40, 2))
+    skipped = 0
+    for step in range(120):
+        event = step % 6
+        if event == 0:  # the robot moves (sometimes by less than a cell)
+            x_m += float(rng.choice([0.0, 0.01, 0.07]))
+            y_m += float(rng.choice([0.0, -0.06]))
+        elif event == 1:  # a new scan, or the same one again
+            if rng.random() < 0.5:
+                scan = _scan(rng.uniform(0.5, 4.0, N_BEAMS))
+        elif event == 2 and rng.random() < 0.5:  # a new wall cloud
+            cloud = rng.uniform(-3.0, 3.0, size=(40, 2)) + np.array([x_m, y_m])
+        layered.update_origin(x_m, y_m)
+        layered.update_scan(scan, Pose2D(x_m, y_m, 0.3))
+        layered.update_cloud(cloud)
+        before = layered.costmap.costs
+        layered.update_costs()
+        skipped += layered.costmap.costs is before
+        np.testing.assert_array_equal(layered.costmap.costs, _expected(layered))
+    assert skipped > 10  # the unchanged updates were skipped
+
+
+def test_costs_written_from_outside_are_recomputed() -> None:
+    layered = LayeredCostmap(CostmapConfig())
+    layered.update_origin(0.0, 0.0)
+    ranges = np.full(N_BEAMS, np.inf)
+    ranges[135] = 1.5
+    layered.update_scan(_scan(ranges), Pose2D())
+    layered.update_costs()
+    expected = layered.costmap.costs.copy()
+    layered.costmap.costs[5, 5] = 254
+    layered.update_costs()
+    np.testing.assert_array_equal(layered.costmap.costs, expected)
+    layered.clear_entirely()
+    layered.update_costs()
+    assert not layered.costmap.costs.any()

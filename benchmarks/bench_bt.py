@@ -23,8 +23,8 @@ from vinenav.bt import (
     default_registry,
     load_tree,
 )
-from vinenav.bt.catalog import full_registry, packaged_trees
 from vinenav.core.clock import Clock
+from vinenav.mission.nodes import mission_registry, packaged_trees
 
 TARGET_US = 100.0
 
@@ -104,7 +104,7 @@ def _navbt_us() -> float | None:
     path = packaged_trees().get("nav_through_poses")
     if path is None:
         return None
-    real = full_registry()
+    real = mission_registry()
     builtin = set(default_registry().ids())
     registry: NodeRegistry = default_registry()
     running = {"FollowPath"}

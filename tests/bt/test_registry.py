@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import xml.etree.ElementTree as ET
 from typing import ClassVar
 
@@ -20,7 +19,7 @@ from vinenav.bt import (
     load_tree,
     output_port,
 )
-from vinenav.bt.catalog import BUILTIN_NODES, NODE_PACKAGES, full_registry
+from vinenav.bt.catalog import BUILTIN_NODES
 
 from .helpers import wrap
 
@@ -96,17 +95,3 @@ def test_models_xml_describes_ports_for_groot2() -> None:
     assert (
         model.find("Control[@ID='RecoveryNode']/input_port[@name='number_of_retries']") is not None
     )
-
-
-def test_full_registry_adds_the_node_packages_that_exist() -> None:
-    registry = full_registry()
-    expected = set(default_registry().ids())
-    for module_name in NODE_PACKAGES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError:
-            continue
-        probe = default_registry()
-        module.register_nodes(probe)
-        expected |= set(probe.ids())
-    assert set(registry.ids()) == expected

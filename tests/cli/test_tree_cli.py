@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from vinenav.bt.catalog import full_registry, packaged_trees
 from vinenav.cli.main import main
+from vinenav.mission.nodes import mission_registry, packaged_trees
 
 GOOD = """\
 <root BTCPP_format="4" main_tree_to_execute="Main">
@@ -87,7 +87,7 @@ def test_models_is_a_groot2_tree_nodes_model_of_every_node(
     assert root.get("BTCPP_format") == "4"
     (model,) = root.findall("TreeNodesModel")
     kinds = {element.get("ID"): element.tag for element in model}
-    assert set(kinds) == set(full_registry().ids())
+    assert set(kinds) == set(mission_registry().ids())
     assert kinds["RecoveryNode"] == "Control"
     assert kinds["Inverter"] == "Decorator"
     assert kinds["AlwaysSuccess"] == "Action"

@@ -9,9 +9,9 @@ the sim clock.
 Running a tree::
 
     from vinenav.bt import BtContext, load_tree
-    from vinenav.bt.catalog import full_registry
+    from vinenav.mission.nodes import mission_registry   # every package's nodes
 
-    tree = load_tree(Path("main_bt.xml"), full_registry())
+    tree = load_tree(Path("main_bt.xml"), mission_registry())
     tree.setup(BtContext.of(clock, navigator, tf_buffer))   # services by type
     status = tree.tick()                                     # once per BT period
     tree.trace[-1]          # TickRecord(tick, t_s, changes=(StatusChange, ...))
@@ -71,7 +71,7 @@ from __future__ import annotations
 import py_trees
 
 from vinenav.bt.blackboard import Blackboard, BlackboardKeyError
-from vinenav.bt.catalog import default_registry, full_registry
+from vinenav.bt.catalog import default_registry
 from vinenav.bt.context import BtContext
 from vinenav.bt.convert import Converter
 from vinenav.bt.errors import MissingServiceError, PortError, TreeError
@@ -105,7 +105,6 @@ __all__ = [
     "TickRecord",
     "TreeError",
     "default_registry",
-    "full_registry",
     "inout_port",
     "input_port",
     "load_tree",

@@ -2,7 +2,7 @@
 
 Like BT.CPP's ``BehaviorTreeFactory``: a tree can only use the node IDs its
 registry holds. Packages contribute nodes with a ``register_nodes(registry)``
-function; :func:`vinenav.bt.catalog.full_registry` collects them all.
+function; :func:`vinenav.mission.nodes.mission_registry` collects them all.
 """
 
 from __future__ import annotations

@@ -17,7 +17,13 @@ from vinenav import __version__
 from vinenav.core.errors import VinenavError
 
 #: Sub-command modules, in the order ``vinenav --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = ("run_cmd", "world_cmd", "campaign_cmd", "report_cmd", "tree_cmd")
+COMMAND_MODULES: tuple[str, ...] = (
+    "run_cmd",
+    "campaign_cmd",
+    "report_cmd",
+    "world_cmd",
+    "tree_cmd",
+)
 
 EXIT_OK = 0
 EXIT_MISSION_FAILED = 1

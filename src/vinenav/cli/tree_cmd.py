@@ -5,7 +5,7 @@
   (file:line: node path: problem) and exits 2 on error.
 * ``models`` prints a Groot2 ``<TreeNodesModel>`` of every registered node.
 
-Nodes come from :func:`vinenav.bt.catalog.full_registry` (built-ins plus every
+Nodes come from :func:`vinenav.mission.nodes.mission_registry` (built-ins plus every
 package that contributes nodes).
 """
 
@@ -14,9 +14,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from vinenav.bt.catalog import full_registry, packaged_trees, resolve_tree
 from vinenav.bt.errors import TreeError
 from vinenav.bt.loader import load_tree
+from vinenav.mission.nodes import mission_registry, packaged_trees, resolve_tree
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -41,14 +41,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _show(args: argparse.Namespace) -> int:
-    tree = load_tree(resolve_tree(args.tree), full_registry(), main_tree=args.main_tree)
+    tree = load_tree(resolve_tree(args.tree), mission_registry(), main_tree=args.main_tree)
     print(tree.show())
     return EXIT_OK
 
 
 def _validate(args: argparse.Namespace) -> int:
     try:
-        load_tree(resolve_tree(args.tree), full_registry(), main_tree=args.main_tree)
+        load_tree(resolve_tree(args.tree), mission_registry(), main_tree=args.main_tree)
     except TreeError as err:
         print(str(err), file=sys.stdout)
         return EXIT_BAD_INPUT
@@ -57,7 +57,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _models(_args: argparse.Namespace) -> int:
-    sys.stdout.write(full_registry().models_xml())
+    sys.stdout.write(mission_registry().models_xml())
     return EXIT_OK
 
 

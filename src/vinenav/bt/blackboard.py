@@ -64,13 +64,27 @@ class Blackboard:
 
     def _owner(self, key: str) -> tuple[Blackboard, str] | None:
         """Where ``key`` lives for reading, following remaps; ``None`` if nowhere."""
+        board, name, found = self._resolve(key)
+        return (board, name) if found else None
+
+    def _target(self, key: str) -> tuple[Blackboard, str]:
+        """Where a write of ``key`` goes (BT.CPP: remap, then local entry, then autoremap)."""
+        board, name, _found = self._resolve(key)
+        return board, name
+
+    def _resolve(self, key: str) -> tuple[Blackboard, str, bool]:
+        """Follow ``@`` root keys, local entries, remaps and autoremap from this scope.
+
+        Returns the scope and key reached, and whether an entry exists there; when
+        none does, the scope is the one a write would create the entry in.
+        """
         board: Blackboard = self
         while True:
             if key.startswith("@"):
                 board, key = board._root, key[1:]
                 continue
             if key in board._data:
-                return board, key
+                return board, key, True
             mapped = board._remapping.get(key)
             if mapped is not None and board._parent is not None:
                 board, key = board._parent, mapped
@@ -78,17 +92,7 @@ class Blackboard:
             if board._autoremap and board._parent is not None and not key.startswith("_"):
                 board = board._parent
                 continue
-            return None
-
-    def _target(self, key: str) -> tuple[Blackboard, str]:
-        """Where a write of ``key`` goes (BT.CPP: remap, then local entry, then autoremap)."""
-        board: Blackboard = self
-        while True:
-            if key.startswith("@"):
-                board, key = board._root, key[1:]
-                continue
-            if key in board._data:
-                return board, key
+            return board, key, False
             mapped = board._remapping.get(key)
             if mapped is not None and board._parent is not None:
                 board, key = board._parent, mapped

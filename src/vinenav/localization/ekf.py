@@ -16,9 +16,11 @@ Motion model (omnidirectional constant velocity, robot_localization's)::
     yaw += wz dt
 
 P ← F P Fᵀ + Q·dt. Updates are the standard EKF ones with the Joseph-free form
-P ← (I − K H) P, symmetrised, and a Mahalanobis gate: a measurement whose squared
+P ← (I − K H) P = P − K (H P), symmetrised, and a Mahalanobis gate: a measurement whose squared
 Mahalanobis distance yᵀ S⁻¹ y reaches threshold² is rejected, as robot_localization's
-``*_rejection_threshold`` (threshold in standard deviations).
+``*_rejection_threshold`` (threshold in standard deviations). The innovation
+covariance S of the 1-, 2- and 3-D measurements is inverted in closed form
+(:func:`small_inverse`).
 """
 
 from __future__ import annotations
@@ -83,7 +85,6 @@ class PlanarEkf:
         self.x = np.zeros(STATE_SIZE) if state is None else np.array(state, dtype=np.float64)
         self.P = np.diag(p0)
         self._F = np.eye(STATE_SIZE)
-        self._eye = np.eye(STATE_SIZE)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -124,7 +125,7 @@ class PlanarEkf:
         F[1, 4] = c * dt_s
         F[2, 5] = dt_s
         P = F @ self.P @ F.T
-        P[np.diag_indices(STATE_SIZE)] += self._q * dt_s
+        P.flat[:: STATE_SIZE + 1] += self._q * dt_s
         self.P = P
 
     # ------------------------------------------------------------------ update
@@ -142,26 +143,69 @@ class PlanarEkf:
 
         ``h`` is the predicted measurement (default H·x); ``angle_rows`` are wrapped.
         """
-        pred = H @ self.x if h is None else h
+        x, P = self.x, self.P
+        pred = H @ x if h is None else h
         y = z - pred
         for row in angle_rows:
             y[row] = wrap_angle(float(y[row]))
-        PHt = self.P @ H.T
-        S = H @ PHt + R
-        try:
-            S_inv = np.linalg.inv(S)
-        except np.linalg.LinAlgError:
+        HP = H @ P
+        S = HP @ H.T + R
+        S_inv = small_inverse(S)
+        if S_inv is None:
             return UpdateOutcome(False, math.inf)
-        d2 = float(y @ S_inv @ y)
+        S_inv_y = S_inv @ y
+        d2 = float(y @ S_inv_y)
         d = math.sqrt(max(d2, 0.0))
         if threshold is not None and d2 >= threshold * threshold:
             return UpdateOutcome(False, d)
-        K = PHt @ S_inv
-        self.x += K @ y
-        self.x[2] = wrap_angle(float(self.x[2]))
-        P = (self._eye - K @ H) @ self.P
-        self.P = 0.5 * (P + P.T)
+        K = HP.T @ S_inv  # P Hᵀ S⁻¹ (P symmetric)
+        x += HP.T @ S_inv_y
+        x[2] = wrap_angle(float(x[2]))
+        P = np.subtract(P, K @ HP)
+        P += P.T
+        P *= 0.5
+        self.P = P
         return UpdateOutcome(True, d)
+
+
+def small_inverse(S: FloatArray) -> FloatArray | None:
+    """Inverse of a square matrix, closed form up to 3×3 (adjugate / determinant).
+
+    None when ``S`` is singular or not finite (the update is then rejected).
+    """
+    n = S.shape[0]
+    if n > 3:
+        try:
+            out = np.asarray(np.linalg.inv(S), dtype=np.float64)
+        except np.linalg.LinAlgError:
+            return None
+        return out
+    if n == 1:
+        s = float(S[0, 0])
+        return np.array([[1.0 / s]]) if s != 0.0 and math.isfinite(s) else None
+    if n == 2:
+        rows2: list[list[float]] = S.tolist()
+        (a, b), (c, e) = rows2
+        det = a * e - b * c
+        if det == 0.0 or not math.isfinite(det):
+            return None
+        inv2: FloatArray = np.array([[e, -b], [-c, a]]) / det
+        return inv2
+    rows3: list[list[float]] = S.tolist()
+    (a, b, c), (d_, e, f), (g, h, i) = rows3
+    c00, c01, c02 = e * i - f * h, f * g - d_ * i, d_ * h - e * g
+    det = a * c00 + b * c01 + c * c02
+    if det == 0.0 or not math.isfinite(det):
+        return None
+    adj = np.array(
+        [
+            [c00, c * h - b * i, b * f - c * e],
+            [c01, a * i - c * g, c * d_ - a * f],
+            [c02, b * g - a * h, a * e - b * d_],
+        ]
+    )
+    inv3: FloatArray = adj / det
+    return inv3
 
 
 def selection(*indices: StateIndex) -> FloatArray:

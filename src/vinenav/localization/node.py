@@ -49,6 +49,9 @@ _H_GYRO_BIASED[0, StateIndex.GYRO_BIAS] = 1.0
 
 Measurement = Odometry | Imu | NavSatFix
 
+_TWIST_COUNT = {"odom": "odom/odom_twist", "map": "map/odom_twist"}
+_RATE_COUNT = {"odom": "odom/imu_rate", "map": "map/imu_rate"}
+
 
 @dataclass(slots=True)
 class FusionCounts:
@@ -157,16 +160,17 @@ class Localization:
     def _fuse_twist(self, msg: Odometry, stamp_s: float) -> None:
         sensors = self.config.sensors
         wz = msg.twist.angular_z_radps
-        floor = (
-            np.array([sensors.odom_vx_std_mps, sensors.odom_vy_std_mps, sensors.odom_wz_std_radps])
-            ** 2
-        )
-        floor[2] += (sensors.odom_wz_scale_std * wz) ** 2
-        var = floor
+        var = [
+            sensors.odom_vx_std_mps**2,
+            sensors.odom_vy_std_mps**2,
+            sensors.odom_wz_std_radps**2 + (sensors.odom_wz_scale_std * wz) ** 2,
+        ]
         if sensors.use_message_covariance:
             # The configured wheel noise is a floor: encoders cannot see their own slip.
-            msg_var = np.diag(np.asarray(msg.twist_covariance, dtype=np.float64))
-            var = np.maximum(floor, np.where(np.isfinite(msg_var), msg_var, 0.0))
+            cov = np.asarray(msg.twist_covariance, dtype=np.float64)
+            for i in range(3):
+                msg_var = float(cov[i, i])
+                var[i] = max(var[i], msg_var if math.isfinite(msg_var) else 0.0)
         z = np.array([msg.twist.linear_x_mps, msg.twist.linear_y_mps, wz])
         R = np.diag(var)
         for name, flt in self._filters():
@@ -174,7 +178,7 @@ class Localization:
             out = flt.ekf.update(
                 z.copy(), _H_TWIST, R, threshold=self.config.odom_twist_rejection_threshold
             )
-            self.counts.count(f"{name}/odom_twist", out.accepted)
+            self.counts.count(_TWIST_COUNT[name], out.accepted)
 
     def _fuse_imu(self, msg: Imu, stamp_s: float) -> None:
         sensors = self.config.sensors
@@ -199,7 +203,7 @@ class Localization:
             out = flt.ekf.update(
                 z_rate.copy(), H, R_rate, threshold=self.config.imu_rate_rejection_threshold
             )
-            self.counts.count(f"{name}/imu_rate", out.accepted)
+            self.counts.count(_RATE_COUNT[name], out.accepted)
         if self.map is not None and self.config.fuse_imu_yaw_in_map:
             out = self.map.ekf.update(
                 np.array([msg.orientation_yaw_rad]),

@@ -30,6 +30,11 @@ SECTIONS: tuple[tuple[str, str, str], ...] = (
         "EKF odom and map filters",
     ),
     ("Navigation", "vinenav.navigation.config:NavigatorConfig", "Nav2 Humble names"),
+    (
+        "Mission",
+        "vinenav.mission.config:MissionConfig",
+        "rates, budget, row tuning, gnss_degraded, §4.2.2",
+    ),
 )
 
 

@@ -1,8 +1,8 @@
 """``MissionSpec``: what one run is (algorithm, scenario, world, seed, rows, speed, tree).
 
 A run is one mission in one world with one seed (DESIGN.md §3). Defaults follow the
-thesis' experiments (§4.2.2): three rows of the thesis world, the main BT at 10 Hz,
-a sim-time budget of 600 s.
+thesis' experiments (§4.2.2): three rows of the thesis world; the mission's tuning
+(main BT at 10 Hz, a sim-time budget of 600 s, ...) is :class:`MissionConfig`.
 """
 
 from __future__ import annotations
@@ -13,18 +13,13 @@ from pydantic import Field
 
 from vinenav.core.errors import VinenavError
 from vinenav.io.config import ConfigModel
+from vinenav.mission.config import MissionConfig
 
 Algorithm = Literal["gnss", "lidar"]
 Scenario = Literal["standard", "misaligned", "teleop"]
 
 ALGORITHMS: tuple[str, ...] = ("gnss", "lidar")
 SCENARIOS: tuple[str, ...] = ("standard", "misaligned", "teleop")
-
-
-#: s, the default sim-time budget (§4.2.2's three rows take about three minutes).
-DEFAULT_TIMEOUT_S = 600.0
-#: s per metre of row to cover, for missions longer than the thesis'.
-TIMEOUT_S_PER_ROW_M = 10.0
 
 
 class MissionError(VinenavError):
@@ -57,22 +52,24 @@ class MissionSpec(ConfigModel):
         None,
         gt=0.0,
         le=86_400.0,
-        description="s of sim time, budget; None = 600 s, or 10 s per metre of row to "
-        "cover when that is more (the thesis world: 3 × 20 m → 600 s)",
+        description="s of sim time, budget; None = MissionConfig's rule: 600 s, or 10 s per "
+        "metre of row to cover when that is more (the thesis world: 3 × 20 m → 600 s)",
     )
-    main_bt_rate_hz: float = Field(10.0, gt=0.0, le=100.0, description="Hz, main BT (§4.2.2)")
     misaligned_offset_m: float = Field(
         -1.0, ge=-1.5, le=1.5, description="m, lateral start offset of `misaligned` (§4.2.3)"
     )
     record_dir: str | None = Field(
         None, description="write a rosbag2 (MCAP) recording of the run to this directory"
     )
+    config: MissionConfig = Field(
+        default_factory=MissionConfig, description="the mission's tuning (MissionConfig)"
+    )
 
     def budget_s(self, rows: int, row_length_m: float) -> float:
         """The sim-time budget (s) of a mission over ``rows`` rows of ``row_length_m``."""
         if self.timeout_s is not None:
             return self.timeout_s
-        return max(DEFAULT_TIMEOUT_S, TIMEOUT_S_PER_ROW_M * rows * row_length_m)
+        return self.config.budget_s(rows, row_length_m)
 
     @property
     def label(self) -> str:

@@ -1,0 +1,215 @@
+"""The mission's stack: sim + localization + navigator + main BT on one executor.
+
+:class:`MissionStack` wires, for one :class:`MissionSpec`, the simulator (priorities
+0/10), the localization (20), the navigation server (40) and the main tree, with
+the parameters of :class:`~vinenav.mission.config.MissionConfig` applied to the
+components' defaults (docs/decisions.md, "The thesis mission"). ``map → odom`` is the
+map EKF's for the baseline (GNSS fused) and a static identity for position agnostic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vinenav.behaviors import main_tree_path
+from vinenav.behaviors.waypoints import GnssWaypoint, WaypointList
+from vinenav.bt.context import BtContext
+from vinenav.bt.errors import TreeError
+from vinenav.bt.loader import load_tree
+from vinenav.bt.tree import BtTree
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.executor import Executor
+from vinenav.core.geometry import Pose2D
+from vinenav.core.tf import TfBuffer
+from vinenav.io.config import load_config
+from vinenav.localization import Localization
+from vinenav.mission.config import MissionConfig
+from vinenav.mission.nodes import mission_registry
+from vinenav.mission.scenarios import start_config
+from vinenav.mission.spec import MissionError, MissionSpec
+from vinenav.navigation import Navigator, NavigatorConfig
+from vinenav.perception import PerceptionConfig
+from vinenav.sim import SimConfig, Simulator
+from vinenav.world import World, WorldConfig
+
+#: Algorithm → the frame its main tree navigates in.
+NAV_FRAME = {"gnss": "map", "lidar": "local"}
+
+
+def load_mission_world(spec: MissionSpec) -> World:
+    """The world of ``spec`` with the scenario's start applied; bad files raise."""
+    cfg = WorldConfig() if spec.world_file is None else load_config(WorldConfig, spec.world_file)
+    cfg = start_config(
+        cfg,
+        spec.scenario,
+        offset_m=spec.misaligned_offset_m,
+        footprint_width_m=SimConfig().robot.footprint_width_m,
+    )
+    return World.from_config(cfg)
+
+
+def global_window(world: World, algorithm: str, config: MissionConfig) -> dict[str, float]:
+    """The planner's fixed grid: a square around the start that holds the whole field.
+
+    Its half-side is the distance from the start to the farthest plant plus the
+    headland and ``global_margin_m``, in any orientation: for position agnostic ``map``
+    is the odometry frame (the start at its origin, turned by the unknown row
+    heading). Grids wider than ``fine_grid_max_side_m`` use ``coarse_resolution_m``
+    cells to keep the planner's costmap updates cheap.
+    """
+    start = world.start_pose()
+    centre = (start.x_m, start.y_m) if NAV_FRAME[algorithm] == "map" else (0.0, 0.0)
+    c = world.circles
+    reach = float(np.max(np.hypot(c[:, 0] - start.x_m, c[:, 1] - start.y_m) + c[:, 2]))
+    half = math.ceil(reach + world.config.vineyard.headland_m + config.global_margin_m)
+    fine = 2 * half <= config.fine_grid_max_side_m
+    return {
+        "width_m": 2.0 * half,
+        "height_m": 2.0 * half,
+        "origin_x_m": centre[0] - half,
+        "origin_y_m": centre[1] - half,
+        "resolution_m": config.fine_resolution_m if fine else config.coarse_resolution_m,
+    }
+
+
+def navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
+    """The navigator's parameters for the mission.
+
+    The global costmap's inflation (``row_inflation_radius_m``) reaches the middle of
+    the row, so the corridor's cost valley is its centre line and the planner's path
+    (hence the robot) follows it; with the default radius the middle ±0.35 m costs
+    nothing, and a path to an in-row goal runs straight and jogs sideways only at its
+    end, which the robot — whose goal moves ahead with it — never reaches. The goal
+    checker's heading tolerance is ``row_entry_yaw_tolerance_rad`` (Nav2: 0.25): the
+    robot enters the next row aligned, so the walls lie one on each side of it (a
+    wall crossing the robot's heading inside the box filter cannot be clustered,
+    §3.2.2). The planner's grid covers the field around the start
+    (:func:`global_window`).
+    """
+    mc = spec.config
+    cfg = NavigatorConfig()
+    inflation = cfg.global_costmap.inflation_layer.model_copy(
+        update={
+            "inflation_radius_m": mc.row_inflation_radius_m,
+            "cost_scaling_factor": mc.row_cost_scaling_factor,
+        }
+    )
+    checker = cfg.goal_checker.model_copy(
+        update={"yaw_goal_tolerance": mc.row_entry_yaw_tolerance_rad}
+    )
+    window = global_window(world, spec.algorithm, mc)
+    cfg = cfg.model_copy(
+        update={
+            "global_costmap": cfg.global_costmap.model_copy(
+                update={"inflation_layer": inflation, **window}
+            ),
+            "goal_checker": checker,
+        }
+    )
+    if spec.speed_mps is None:
+        return cfg
+    controller = cfg.controller.model_copy(update={"desired_linear_vel": spec.speed_mps})
+    return cfg.model_copy(update={"controller": controller})
+
+
+def mission_perception_config(config: MissionConfig | None = None) -> PerceptionConfig:
+    """The row-line pipeline as the main trees run it (docs/decisions.md).
+
+    The §3.4.4 slope-deviation test must hold for ``end_of_row_deviation_scans``
+    consecutive scans (1 s at 10 Hz): a robot pushed off its heading in the row
+    (teleop, a misaligned start beside a wall) loses a wall for a few scans without
+    being at the end of the row; the x_max test still ends a row on time.
+    """
+    mc = config or MissionConfig()
+    default = PerceptionConfig()
+    end = default.end_of_row.model_copy(
+        update={
+            "deviation_scans": mc.end_of_row_deviation_scans,
+            "missing_line_is_deviation": mc.missing_line_is_deviation,
+        }
+    )
+    return default.model_copy(update={"end_of_row": end})
+
+
+def mission_waypoints(world: World) -> WaypointList:
+    """The world's row entries and exits as the GPSChecker's waypoint service."""
+    return WaypointList(
+        tuple(
+            GnssWaypoint(w.row, w.kind, w.point.latitude_deg, w.point.longitude_deg)
+            for w in world.mission_waypoints()
+        )
+    )
+
+
+def _load_tree(spec: MissionSpec) -> BtTree:
+    source = spec.tree_file or main_tree_path(spec.algorithm)
+    try:
+        return load_tree(source, mission_registry())
+    except TreeError as err:
+        raise MissionError(str(err)) from err
+
+
+def initial_blackboard(tree: BtTree, rows: int) -> None:
+    """The keys every main tree reads before any node writes them (see the XML headers)."""
+    bb = tree.blackboard
+    for key, value in (
+        ("rows", rows),
+        ("row_ends", 0),
+        ("inrow", True),
+        ("clustering", True),
+        ("settling", True),
+        ("first_tf", True),
+        ("gps_check", True),
+        ("goal_reached", False),
+    ):
+        bb.set(key, value)
+
+
+def sim_config(spec: MissionSpec) -> SimConfig:
+    """The simulator's config for the spec's scenario."""
+    return SimConfig()
+
+
+class MissionStack:
+    """One run's components, wired on one executor (see the module docstring)."""
+
+    def __init__(self, spec: MissionSpec, world: World, rows: int) -> None:
+        self.spec = spec
+        self.world = world
+        self.clock = Clock()
+        self.bus = Bus()
+        self.tf = TfBuffer()
+        self.executor = Executor(self.clock)
+        self.sim = Simulator(
+            world, self.bus, self.tf, self.clock, config=sim_config(spec), seed=spec.seed
+        )
+        self.nav_frame = NAV_FRAME[spec.algorithm]
+        use_gnss = self.nav_frame == "map"
+        self.localization = Localization(
+            self.bus, self.tf, self.clock, use_gnss=use_gnss, origin=world.origin
+        )
+        if not use_gnss:
+            self.tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
+        self.navigator = Navigator(
+            self.bus, self.tf, self.clock, navigator_config(spec, world), global_frame="map"
+        )
+        self.tree = _load_tree(spec)
+        initial_blackboard(self.tree, rows)
+
+    def attach(self) -> None:
+        """Register the sim, localization and navigator tasks; set the main tree up."""
+        self.sim.attach(self.executor)
+        self.localization.attach(self.executor)
+        self.navigator.attach(self.executor)
+        context = BtContext.of(
+            self.clock,
+            self.bus,
+            self.tf,
+            self.navigator,
+            mission_waypoints(self.world),
+            mission_perception_config(self.spec.config),
+        )
+        self.tree.setup(context)

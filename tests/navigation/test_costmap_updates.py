@@ -81,3 +81,19 @@ def test_costs_written_from_outside_are_recomputed() -> None:
     layered.clear_entirely()
     layered.update_costs()
     assert not layered.costmap.costs.any()
+
+
+def test_cost_lookup_matches_cell_by_cell_indexing() -> None:
+    from vinenav.navigation.costmap import NO_INFORMATION, Costmap2D
+
+    rng = np.random.default_rng(2)
+    cm = Costmap2D.empty("odom", -1.0, 2.0, 3.0, 2.0, 0.05)
+    cm.costs[:] = rng.integers(0, 255, size=cm.costs.shape, dtype=np.uint8)
+    xy = rng.uniform(-2.0, 3.0, size=(500, 2)) + np.array([0.0, 2.5])
+    got = cm.cost_at(xy)
+    for (x, y), cost in zip(xy, got, strict=True):
+        ix, iy = math.floor((x + 1.0) / 0.05), math.floor((y - 2.0) / 0.05)
+        inside = 0 <= ix < cm.size_x and 0 <= iy < cm.size_y
+        assert cost == (cm.costs[iy, ix] if inside else NO_INFORMATION)
+    grid = cm.cost_at_xy(xy[:, 0].reshape(20, 25), xy[:, 1].reshape(20, 25))
+    np.testing.assert_array_equal(grid.ravel(), got)

@@ -79,8 +79,19 @@ class Costmap2D:
 
     def cost_at(self, xy_m: FloatArray) -> NDArray[np.uint8]:
         """Cost of the cells under (N, 2) points; outside the grid counts as unknown."""
-        ix, iy, inside = self.world_to_map(xy_m)
-        out = np.full(len(ix), NO_INFORMATION, dtype=np.uint8)
+        pts = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
+        return self.cost_at_xy(pts[:, 0], pts[:, 1])
+
+    def cost_at_xy(self, x_m: FloatArray, y_m: FloatArray) -> NDArray[np.uint8]:
+        """:meth:`cost_at` for coordinates given as two arrays of any (equal) shape."""
+        nx, ny = self.size_x, self.size_y
+        ix = np.floor((x_m - self.origin_x_m) / self.resolution_m).astype(np.intp)
+        iy = np.floor((y_m - self.origin_y_m) / self.resolution_m).astype(np.intp)
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        if inside.all():
+            out: NDArray[np.uint8] = self.costs[iy, ix]
+            return out
+        out = np.full(ix.shape, NO_INFORMATION, dtype=np.uint8)
         out[inside] = self.costs[iy[inside], ix[inside]]
         return out
 
@@ -114,8 +125,7 @@ def footprint_cost(costmap: Costmap2D, outline_m: FloatArray, poses: FloatArray)
     ox, oy = outline_m[:, 0], outline_m[:, 1]
     x = poses[:, 0:1] + c[:, None] * ox[None, :] - s[:, None] * oy[None, :]
     y = poses[:, 1:2] + s[:, None] * ox[None, :] + c[:, None] * oy[None, :]
-    cost = costmap.cost_at(np.column_stack([x.ravel(), y.ravel()])).reshape(x.shape)
-    out: FloatArray = cost.max(axis=1).astype(np.float64)
+    out: FloatArray = costmap.cost_at_xy(x, y).max(axis=1).astype(np.float64)
     return out
 
 

@@ -225,8 +225,6 @@ def is_collision_imminent(
 ) -> bool:
     """True if the footprint is lethal now or along the projected command."""
     now = np.array([[robot.x_m, robot.y_m, robot.yaw_rad]])
-    if _in_collision(costmap, outline_m, now).any():
-        return True
     poses = projected_poses(
         robot,
         linear_vel,
@@ -235,7 +233,8 @@ def is_collision_imminent(
         resolution_m=costmap.resolution_m,
         max_time_s=max_time_s,
     )
-    return bool(_in_collision(costmap, outline_m, poses).any())
+    # The pose now and the projected ones, checked in one pass.
+    return bool(_in_collision(costmap, outline_m, np.concatenate([now, poses])).any())
 
 
 def _in_collision(

@@ -143,6 +143,8 @@ class PlanarEkf:
 
         ``h`` is the predicted measurement (default H·x); ``angle_rows`` are wrapped.
         """
+        if H.shape[0] == 1:
+            return self._update_scalar(z, H, R, h=h, wrap=bool(angle_rows), threshold=threshold)
         x, P = self.x, self.P
         pred = H @ x if h is None else h
         y = z - pred
@@ -162,6 +164,39 @@ class PlanarEkf:
         x += HP.T @ S_inv_y
         x[2] = wrap_angle(float(x[2]))
         P = np.subtract(P, K @ HP)
+        P += P.T
+        P *= 0.5
+        self.P = P
+        return UpdateOutcome(True, d)
+
+    def _update_scalar(
+        self,
+        z: FloatArray,
+        H: FloatArray,
+        R: FloatArray,
+        *,
+        h: FloatArray | None,
+        wrap: bool,
+        threshold: float | None,
+    ) -> UpdateOutcome:
+        """:meth:`update` of a 1-D measurement: S is a number, K = P Hᵀ / S."""
+        x, P = self.x, self.P
+        row = H[0]
+        y = float(z[0]) - float(row @ x if h is None else h[0])
+        if wrap:
+            y = wrap_angle(y)
+        HP = row @ P
+        s = float(HP @ row) + float(R[0, 0])
+        if s == 0.0 or not math.isfinite(s):
+            return UpdateOutcome(False, math.inf)
+        d2 = y * y / s
+        d = math.sqrt(max(d2, 0.0))
+        if threshold is not None and d2 >= threshold * threshold:
+            return UpdateOutcome(False, d)
+        K = HP / s
+        x += K * y
+        x[2] = wrap_angle(float(x[2]))
+        P = np.subtract(P, np.outer(K, HP))
         P += P.T
         P *= 0.5
         self.P = P

@@ -125,6 +125,23 @@ class GnssConfig(ConfigModel):
         0.0, ge=0.0, le=50.0, description="m, extra σ per axis inside the vine block"
     )
     altitude_noise_std_m: float = Field(0.05, ge=0.0, le=100.0, description="m, altitude noise σ")
+    canopy_bias_std_m: float = Field(
+        0.0,
+        ge=0.0,
+        le=50.0,
+        description="m, σ per axis of a constant multipath bias inside the vine block, drawn "
+        "once per run from the seed; 0 = none",
+    )
+    canopy_outage_interval_s: float = Field(
+        0.0,
+        ge=0.0,
+        le=3600.0,
+        description="s, NO_FIX outages start every 0.5–1.5 × this much time spent inside the "
+        "vine block (seeded); 0 = none",
+    )
+    canopy_outage_duration_s: float = Field(
+        0.0, ge=0.0, le=600.0, description="s, duration of each canopy NO_FIX outage"
+    )
 
 
 class SimConfig(ConfigModel):

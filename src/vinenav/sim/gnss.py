@@ -5,6 +5,13 @@ inside the vine block, where the canopy degrades reception), converted to WGS84
 with pymap3d (``core.geodesy``). Status follows the noise level: σ ≤ 5 cm is an RTK
 (GBAS) fix, σ ≤ 1 m SBAS, above that a plain fix (DESIGN.md §4).
 
+Dense canopy also biases and interrupts the fix (DESIGN.md §4): inside the block a
+constant multipath bias (σ ``canopy_bias_std_m`` per axis, drawn once per run) is
+added, which the reported covariance does not show, and outages of
+``canopy_outage_duration_s`` start after every 0.5–1.5 × ``canopy_outage_interval_s``
+of time spent inside the block: the receiver then reports NO_FIX with a NaN
+position. Both are off by default and draw nothing from the stream then.
+
 pymap3d costs ~0.1 ms per scalar conversion, a third of the simulator's budget at
 5 Hz. :class:`LocalGeodeticMap` fits, once per world, a bivariate cubic to exact
 pymap3d conversions over the world's area; it is checked against off-grid exact
@@ -118,6 +125,37 @@ class GnssModel:
         self.origin = origin
         self._rng = rng
         self.geodetic = None if bounds is None else LocalGeodeticMap(origin, bounds)
+        self.bias_m = (0.0, 0.0)
+        if config.canopy_bias_std_m > 0.0:
+            b = config.canopy_bias_std_m * rng.standard_normal(2)
+            self.bias_m = (float(b[0]), float(b[1]))
+        self._canopy_time_s = 0.0
+        self._last_stamp_s: float | None = None
+        self._outage_until_s = -math.inf
+        self._next_outage_s = self._outage_gap_s()
+        #: (start_s, end_s) of every outage so far.
+        self.outages: list[tuple[float, float]] = []
+
+    def _outage_gap_s(self) -> float:
+        interval = self.config.canopy_outage_interval_s
+        if interval <= 0.0 or self.config.canopy_outage_duration_s <= 0.0:
+            return math.inf
+        return interval * float(self._rng.uniform(0.5, 1.5))
+
+    def _in_outage(self, stamp_s: float, under_canopy: bool) -> bool:
+        last, self._last_stamp_s = self._last_stamp_s, stamp_s
+        if not under_canopy:
+            return False
+        if last is not None:
+            self._canopy_time_s += stamp_s - last
+        if stamp_s < self._outage_until_s:
+            return True
+        if self._canopy_time_s >= self._next_outage_s:
+            self._outage_until_s = stamp_s + self.config.canopy_outage_duration_s
+            self.outages.append((stamp_s, self._outage_until_s))
+            self._next_outage_s = self._canopy_time_s + self._outage_gap_s()
+            return True
+        return False
 
     def measure(self, stamp_s: float, x_m: float, y_m: float, under_canopy: bool) -> NavSatFix:
         """One fix of the true map position (x_m, y_m)."""
@@ -126,7 +164,19 @@ class GnssModel:
         if under_canopy:
             std = math.hypot(std, cfg.canopy_noise_std_m)
         n = self._rng.standard_normal(3)
+        if self._in_outage(stamp_s, under_canopy):
+            return NavSatFix(
+                header=Header(stamp_s, "gps"),
+                latitude_deg=math.nan,
+                longitude_deg=math.nan,
+                altitude_m=math.nan,
+                status=NavSatStatus.NO_FIX,
+                position_covariance=np.zeros((3, 3)),
+                position_covariance_type=CovarianceType.UNKNOWN,
+            )
         east, north = x_m + std * float(n[0]), y_m + std * float(n[1])
+        if under_canopy:
+            east, north = east + self.bias_m[0], north + self.bias_m[1]
         if self.geodetic is None:
             point = enu_to_geodetic(self.origin, east, north)
         else:

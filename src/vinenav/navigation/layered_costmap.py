@@ -79,7 +79,9 @@ class LayeredCostmap:
         return self._lethal
 
     def _refresh_lethal(self, cells: IntArray | None = None) -> None:
-        if cells is None:
+        # lethal == obstacles | cloud holds everywhere outside ``cells``, so a whole-grid
+        # refresh gives the same grid; it is the cheaper one for many cells.
+        if cells is None or len(cells) * 4 >= self._lethal.size:
             np.logical_or(self._obstacles, self._cloud, out=self._lethal)
             return
         self._lethal.reshape(-1)[cells] = (
@@ -123,13 +125,18 @@ class LayeredCostmap:
                 resolution_m=cm.resolution_m,
                 shape=shape,
             )
-            cleared = cleared[flat[cleared]]
-            flat[cleared] = False
-            self._dirty.append(cleared)
+            if self.config.rolling_window:
+                # Re-inflated whole: no need to know which cells changed.
+                flat[cleared] = False
+            else:
+                cleared = cleared[flat[cleared]]
+                flat[cleared] = False
+                self._dirty.append(cleared)
             self._refresh_lethal(cleared)
         if layer.marking:
             marked = points_to_cells(hits_xy, grid_origin, cm.resolution_m, shape)
-            self._dirty.append(marked[~flat[marked]])
+            if not self.config.rolling_window:
+                self._dirty.append(marked[~flat[marked]])
             flat[marked] = True
             self._refresh_lethal(marked)
 

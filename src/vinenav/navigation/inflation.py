@@ -87,29 +87,26 @@ def capped_squared_distance(
     # d² + dx² < 2·reach² fits in int16 for the usual reaches (half the memory traffic).
     dtype = np.int16 if 2 * cap < np.iinfo(np.int16).max else np.int32
     f = np.where(lethal, dtype(0), dtype(cap))
-    g2 = _min_plus_offsets(f, reach, cap, axis=0)
-    return _min_plus_offsets(g2, reach, cap, axis=1)
+    g2 = _min_plus_offsets_along_rows(f, reach, cap)
+    # The x pass on the transpose: offsets along the first axis are whole contiguous
+    # row blocks, much faster than strided column slices.
+    return _min_plus_offsets_along_rows(np.ascontiguousarray(g2.T), reach, cap).T
 
 
-def _min_plus_offsets(
-    f: NDArray[np.signedinteger[Any]], reach: int, cap: int, *, axis: int
+def _min_plus_offsets_along_rows(
+    f: NDArray[np.signedinteger[Any]], reach: int, cap: int
 ) -> NDArray[np.signedinteger[Any]]:
-    """out(i) = min over |k| < reach of k² + f(i + k) along ``axis`` (f = cap outside)."""
-    n = f.shape[axis]
-    pad_shape = list(f.shape)
-    pad_shape[axis] = n + 2 * (reach - 1)
-    padded = np.full(pad_shape, cap, dtype=f.dtype)
+    """out[i] = min over |k| < reach of k² + f[i + k] along axis 0 (f = cap outside)."""
+    n = f.shape[0]
     c0 = reach - 1
-    view = padded if axis == 1 else padded.T
-    src = f if axis == 1 else f.T
-    view[:, c0 : c0 + n] = src
+    padded = np.full((n + 2 * c0, *f.shape[1:]), cap, dtype=f.dtype)
+    padded[c0 : c0 + n] = f
     out = f.copy()
-    out_view = out if axis == 1 else out.T
-    tmp = np.empty_like(src)
+    tmp = np.empty_like(f)
     for k in range(1, reach):
-        np.minimum(view[:, c0 - k : c0 - k + n], view[:, c0 + k : c0 + k + n], out=tmp)
+        np.minimum(padded[c0 - k : c0 - k + n], padded[c0 + k : c0 + k + n], out=tmp)
         tmp += k * k
-        np.minimum(out_view, tmp, out=out_view)
+        np.minimum(out, tmp, out=out)
     return out
 
 

@@ -167,8 +167,16 @@ def prune_path(path: FloatArray, robot: Pose2D, search_dist_m: float) -> tuple[F
     """Index of the pose nearest the robot within ``search_dist_m`` of path length."""
     if len(path) == 0:
         return path, 0
-    steps = np.hypot(*np.diff(path[:, :2], axis=0).T) if len(path) > 1 else np.zeros(0)
-    along = np.concatenate([[0.0], np.cumsum(steps)])
+    # The arc length is non-decreasing: a prefix whose length passes the search
+    # distance holds the whole window (cumsum is sequential, so the same values).
+    n = min(len(path), 128)
+    while True:
+        head = path[:n, :2]
+        steps = np.hypot(*np.diff(head, axis=0).T) if n > 1 else np.zeros(0)
+        along = np.concatenate([[0.0], np.cumsum(steps)])
+        if n == len(path) or along[-1] > search_dist_m:
+            break
+        n = min(len(path), 4 * n)
     window = np.flatnonzero(along <= search_dist_m)
     candidates = path[window]
     d = np.hypot(candidates[:, 0] - robot.x_m, candidates[:, 1] - robot.y_m)

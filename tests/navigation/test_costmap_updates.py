@@ -97,3 +97,23 @@ def test_cost_lookup_matches_cell_by_cell_indexing() -> None:
         assert cost == (cm.costs[iy, ix] if inside else NO_INFORMATION)
     grid = cm.cost_at_xy(xy[:, 0].reshape(20, 25), xy[:, 1].reshape(20, 25))
     np.testing.assert_array_equal(grid.ravel(), got)
+
+
+def test_global_costmap_follows_a_sequence_of_wall_clouds() -> None:
+    rng = np.random.default_rng(9)
+    cfg = CostmapConfig(
+        global_frame="map", rolling_window=False, width_m=12, height_m=8, origin_y_m=-4
+    )
+    layered = LayeredCostmap(cfg)
+    cloud = rng.uniform([0.0, -4.0], [12.0, 4.0], size=(60, 2))
+    for _ in range(25):
+        keep = rng.random(len(cloud)) < 0.7  # some points stay, some go, some come
+        cloud = np.concatenate([cloud[keep], rng.uniform([0.0, -4.0], [12.0, 4.0], (20, 2))])
+        layered.update_cloud(cloud)
+        layered.update_costs()
+        cm = layered.costmap
+        ix, iy, inside = cm.world_to_map(cloud)
+        expected_lethal = np.zeros_like(layered.lethal)
+        expected_lethal[iy[inside], ix[inside]] = True
+        np.testing.assert_array_equal(layered.lethal, expected_lethal)
+        np.testing.assert_array_equal(cm.costs, _expected(layered))

@@ -205,22 +205,23 @@ class LayeredCostmap:
 
     def _rasterise_cloud(self) -> None:
         cm = self.costmap
-        cells = np.unique(
-            points_to_cells(
-                self._cloud_xy, (cm.origin_x_m, cm.origin_y_m), cm.resolution_m, cm.costs.shape
-            )
+        cells = points_to_cells(
+            self._cloud_xy, (cm.origin_x_m, cm.origin_y_m), cm.resolution_m, cm.costs.shape
         )
         flat = self._cloud.reshape(-1)
         if self.config.rolling_window:
             flat[:] = False
             flat[cells] = True
-            self._cloud_cells = cells
             self._refresh_lethal()
             return
-        removed = np.setdiff1d(self._cloud_cells, cells, assume_unique=True)
-        added = np.setdiff1d(cells, self._cloud_cells, assume_unique=True)
-        flat[removed] = False
-        flat[added] = True
+        # The cloud grid is True exactly on the (sorted, unique) previous cells: the
+        # set differences come from it, in sorted order as np.setdiff1d gives them.
+        cells = np.unique(cells)
+        old = self._cloud_cells
+        added = cells[~flat[cells]]
+        flat[old] = False
+        flat[cells] = True
+        removed = old[~flat[old]]
         self._cloud_cells = cells
         changed = np.concatenate([removed, added])
         self._dirty.append(changed)

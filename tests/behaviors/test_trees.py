@@ -19,6 +19,11 @@ from vinenav.mission.nodes import mission_registry
             "lidar",
             ["EndRowDownCounter", "EndOfMission", "FirstTF", "Clustering", "Settling", "Nav"],
         ),
+        # Chapter 5's fusion: the position agnostic root, GNSS only inside InRow.
+        (
+            "hybrid",
+            ["EndRowDownCounter", "EndOfMission", "FirstTF", "Clustering", "Settling", "Nav"],
+        ),
     ],
 )
 def test_main_tree_shape(algorithm: str, first_children: list[str]) -> None:
@@ -29,12 +34,28 @@ def test_main_tree_shape(algorithm: str, first_children: list[str]) -> None:
     assert nav.node_id() == "ReactiveFallback"
     ids = {n.node_id() for n in tree.nodes}
     assert {"Nav2ClientAction", "CustomGoalUpdaterAction", "RowLinesNodeAction"} <= ids
-    if algorithm == "lidar":
+    if algorithm in ("lidar", "hybrid"):
         assert {"FixedFramePubNodeAction", "Delay"} <= ids
         assert "GPSCheckerNodeAction" not in ids
     else:
         assert "GPSCheckerNodeAction" in ids
         assert "FixedFramePubNodeAction" not in ids
+
+
+def test_hybrid_in_row_picks_the_end_of_row_source_before_the_row_lines() -> None:
+    tree = load_tree(main_tree_path("hybrid"), mission_registry())
+    (in_row,) = (n for n in tree.nodes if n.name == "InRow" and n.node_id() == "PipelineSequence")
+    names = [c.name for c in in_row.children]
+    assert names.index("EndOfRowSource") < names.index("RowLines")
+    source = tree.find("EndOfRowSource")
+    assert source.node_id() == "Fallback"
+    assert [c.name for c in source.children] == ["GnssEndOfRow", "EnableLidarEnd"]
+    gnss = tree.find("GnssEndOfRow")
+    assert [c.node_id() for c in gnss.children] == [
+        "GnssFixTrustworthyCondition",
+        "setBlackboardBoolAction",
+        "GnssEndOfRowAction",
+    ]
 
 
 def test_every_node_is_registered_with_its_thesis_name() -> None:
@@ -50,10 +71,12 @@ def test_every_node_is_registered_with_its_thesis_name() -> None:
         "BlackboardBoolCondition",
         "RosTopicCondition",
         "GPSCheckerNodeAction",
+        "GnssFixTrustworthyCondition",
+        "GnssEndOfRowAction",
     } <= names
     assert names <= set(registry.ids())
 
 
 def test_unknown_algorithm_has_no_tree() -> None:
-    with pytest.raises(KeyError, match="hybrid"):
-        main_tree_path("hybrid")
+    with pytest.raises(KeyError, match="fusion"):
+        main_tree_path("fusion")

@@ -64,3 +64,12 @@ def test_outages_recur_with_canopy_time_and_last_their_duration() -> None:
     assert all(math.isnan(f.latitude_deg) for f, x in zip(fixes, lost, strict=True) if x)
     again = _fixes(cfg, 3, under)
     assert [f.status for f in again] == [f.status for f in fixes]
+
+
+def test_degradation_persists_for_the_recovery_time_after_the_block() -> None:
+    cfg = GnssConfig(noise_std_m=0.01, canopy_noise_std_m=1.0, canopy_recovery_s=2.0)
+    # 5 s inside, then 5 s outside, at 5 Hz: degraded (σ > 1 m → FIX) for 2 s more.
+    fixes = _fixes(cfg, 1, [True] * 25 + [False] * 25)
+    status = [f.status for f in fixes]
+    assert status[:35] == [NavSatStatus.FIX] * 35
+    assert status[36:] == [NavSatStatus.GBAS_FIX] * 14

@@ -1,22 +1,26 @@
-"""The thesis' custom BT nodes (Table 3.1, §3.3.3, §3.4.1) and the two main trees.
+"""The thesis' custom BT nodes (Table 3.1, §3.3.3, §3.4.1) and the main trees.
 
-=============================  ==========  =============================================
-node                           kind        what it does
-=============================  ==========  =============================================
-``ClusteringNodeAction``       Action      scan → EM clusters → row line equations
-``RowLinesNodeAction``         Action      EMA lines, wall PointCloud2, end of row (§3.4.4)
-``CustomGoalUpdaterAction``    Action      in-row (eq. 3.3–3.4) / end-row circle goals
-``FixedFramePubNodeAction``    Action      copies map → base_link, publishes ``local``
-``Nav2ClientAction``           Action      NavigateThroughPoses client with the NavBT
-``GPSCheckerNodeAction``       Action      haversine waypoint check, switches the mode
-``setBlackboardBoolAction``    Action      sets a Bool key
-``RowsDownCounterAction``      Action      down counter of row ends → ``/end_of_mission``
-``BlackboardBoolCondition``    Condition   a Bool key as status
-``RosTopicCondition``          Condition   a Bool topic as status
-=============================  ==========  =============================================
+=================================  ==========  =============================================
+node                               kind        what it does
+=================================  ==========  =============================================
+``ClusteringNodeAction``           Action      scan → EM clusters → row line equations
+``RowLinesNodeAction``             Action      EMA lines, wall PointCloud2, end of row (§3.4.4)
+``CustomGoalUpdaterAction``        Action      in-row (eq. 3.3–3.4) / end-row circle goals
+``FixedFramePubNodeAction``        Action      copies map → base_link, publishes ``local``
+``Nav2ClientAction``               Action      NavigateThroughPoses client with the NavBT
+``GPSCheckerNodeAction``           Action      haversine waypoint check, switches the mode
+``setBlackboardBoolAction``        Action      sets a Bool key
+``RowsDownCounterAction``          Action      down counter of row ends → ``/end_of_mission``
+``BlackboardBoolCondition``        Condition   a Bool key as status
+``RosTopicCondition``              Condition   a Bool topic as status
+``GnssFixTrustworthyCondition``    Condition   fix status, σ and age good enough (Ch. 5)
+``GnssEndOfRowAction``             Action      end of row from the fix, along the row (Ch. 5)
+=================================  ==========  =============================================
 
 Trees (package data, BT.CPP v4 XML): ``trees/main_gnss.xml`` (baseline, Fig.
-3.8–3.10) and ``trees/main_lidar.xml`` (position agnostic, Fig. 3.12–3.14); see
+3.8–3.10), ``trees/main_lidar.xml`` (position agnostic, Fig. 3.12–3.14) and
+``trees/main_hybrid.xml`` (position agnostic with GNSS end of row while the fix is
+trustworthy, the fusion of Chapter 5's conclusion); see
 :func:`main_tree_path`. The NavBT (Fig. 3.5) lives in :mod:`vinenav.navigation`.
 """
 
@@ -28,6 +32,7 @@ from pathlib import Path
 from vinenav.behaviors.blackboard_nodes import BlackboardBoolCondition, SetBlackboardBoolAction
 from vinenav.behaviors.clustering import ClusteringNodeAction
 from vinenav.behaviors.fixed_frame import FixedFramePubNodeAction
+from vinenav.behaviors.gnss_fusion import GnssEndOfRowAction, GnssFixTrustworthyCondition
 from vinenav.behaviors.goal_updater import CustomGoalUpdaterAction
 from vinenav.behaviors.gps_checker import GPSCheckerNodeAction
 from vinenav.behaviors.nav2_client import Nav2ClientAction
@@ -60,10 +65,16 @@ NODE_CLASSES: tuple[type[BtNode], ...] = (
     RosTopicCondition,
     GPSCheckerNodeAction,
     RowsDownCounterAction,
+    GnssFixTrustworthyCondition,
+    GnssEndOfRowAction,
 )
 
 #: Algorithm name → main tree file name.
-MAIN_TREES: dict[str, str] = {"gnss": "main_gnss.xml", "lidar": "main_lidar.xml"}
+MAIN_TREES: dict[str, str] = {
+    "gnss": "main_gnss.xml",
+    "lidar": "main_lidar.xml",
+    "hybrid": "main_hybrid.xml",
+}
 
 
 def register_nodes(registry: NodeRegistry) -> None:
@@ -73,7 +84,7 @@ def register_nodes(registry: NodeRegistry) -> None:
 
 
 def main_tree_path(algorithm: str) -> Path:
-    """The packaged main tree of ``algorithm`` (``gnss`` or ``lidar``)."""
+    """The packaged main tree of ``algorithm`` (``gnss``, ``lidar`` or ``hybrid``)."""
     name = MAIN_TREES.get(algorithm)
     if name is None:
         raise KeyError(f"no main tree for algorithm {algorithm!r} (known: {sorted(MAIN_TREES)})")
@@ -89,6 +100,8 @@ __all__ = [
     "CustomGoalUpdaterAction",
     "FixedFramePubNodeAction",
     "GPSCheckerNodeAction",
+    "GnssEndOfRowAction",
+    "GnssFixTrustworthyCondition",
     "GnssWaypoint",
     "GoalHandleLike",
     "Nav2ClientAction",

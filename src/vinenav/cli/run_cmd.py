@@ -25,9 +25,10 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "run",
         help="run one mission (thesis §4.2) and write metrics, trajectory and figure",
-        description="Run one vineyard mission: the GNSS baseline (gnss) or the position "
-        "agnostic algorithm (lidar), in one scenario, and write DIR/metrics.json, "
-        "DIR/trajectory.csv and DIR/trajectory.png.",
+        description="Run one vineyard mission: the GNSS baseline (gnss), the position "
+        "agnostic algorithm (lidar) or the hybrid (position agnostic, GNSS end of row while "
+        "the fix is trustworthy), in one scenario (gnss_degraded: canopy-degraded GNSS), "
+        "and write DIR/metrics.json, DIR/trajectory.csv and DIR/trajectory.png.",
     )
     p.add_argument("--algorithm", choices=ALGORITHMS, default="lidar", help="default: lidar")
     p.add_argument("--scenario", choices=SCENARIOS, default="standard", help="default: standard")

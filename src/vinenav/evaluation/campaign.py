@@ -50,8 +50,13 @@ from vinenav.evaluation.atomic import atomic_write_json, atomic_write_text
 from vinenav.evaluation.summary import METRICS_FILE
 from vinenav.world import World, load_world
 
+#: The thesis' pair and scenarios (§4.2): a campaign's defaults.
 ALGORITHMS = ("gnss", "lidar")
 SCENARIOS = ("standard", "misaligned", "teleop")
+#: Every algorithm and scenario a campaign accepts: the thesis' plus vinenav's
+#: ``hybrid`` (Chapter 5's fusion) and ``gnss_degraded`` (DESIGN.md §4).
+KNOWN_ALGORITHMS = ("gnss", "lidar", "hybrid")
+KNOWN_SCENARIOS = ("standard", "misaligned", "teleop", "gnss_degraded")
 CAMPAIGN_FILE = "campaign.json"
 ERROR_FILE = "error.json"
 BAG_DIR = "bag"
@@ -125,8 +130,8 @@ class CampaignConfig:
         if self.seed_base < 0:
             raise CampaignError(f"--seed-base must be >= 0, got {self.seed_base}")
         for name, given, known in (
-            ("algorithm", self.algorithms, ALGORITHMS),
-            ("scenario", self.scenarios, SCENARIOS),
+            ("algorithm", self.algorithms, KNOWN_ALGORITHMS),
+            ("scenario", self.scenarios, KNOWN_SCENARIOS),
         ):
             if not given:
                 raise CampaignError(f"no {name} given")

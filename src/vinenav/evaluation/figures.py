@@ -38,14 +38,25 @@ from vinenav.world import World
 from vinenav.world.figure import draw_world
 
 TRAJECTORY_FILE = "trajectory.csv"
-ALGORITHM_LABELS = {"gnss": "Baseline (GNSS)", "lidar": "Position agnostic (LiDAR)"}
-_ALGO_COLOURS = {"gnss": "#1f77b4", "lidar": "#ff7f0e"}
+ALGORITHM_LABELS = {
+    "gnss": "Baseline (GNSS)",
+    "lidar": "Position agnostic (LiDAR)",
+    "hybrid": "Hybrid (LiDAR + GNSS end of row)",
+}
+_ALGO_COLOURS = {"gnss": "#1f77b4", "lidar": "#ff7f0e", "hybrid": "#2ca02c"}
+#: Bars and legends: the thesis' two algorithms, then vinenav's hybrid, then others.
+_ALGO_ORDER = ("gnss", "lidar", "hybrid")
 _WALL_COLOURS = {"left": "#2ca02c", "right": "#d62728"}
 
 
 def algorithm_label(algorithm: str) -> str:
     """The thesis' name of an algorithm id."""
     return ALGORITHM_LABELS.get(algorithm, algorithm)
+
+
+def _algorithm_rank(algorithm: str) -> tuple[int, str]:
+    rank = _ALGO_ORDER.index(algorithm) if algorithm in _ALGO_ORDER else len(_ALGO_ORDER)
+    return rank, algorithm
 
 
 def group_stem(world: str, algorithm: str, scenario: str) -> str:
@@ -121,7 +132,7 @@ def trajectories_figure(world: World | None, entries: Sequence[RunEntry], title:
     ax = fig.add_subplot()
     algorithm = str(entries[0].metrics.get("algorithm", "")) if entries else ""
     if world is not None:
-        draw_world(ax, world, start=True, waypoints=algorithm == "gnss")
+        draw_world(ax, world, start=True, waypoints=algorithm in ("gnss", "hybrid"))
     cmap = _colour_cycle(len(entries))
     drawn = 0
     for colour, entry in zip(cmap, sorted(entries, key=_seed), strict=True):
@@ -259,9 +270,9 @@ def comparison_figure(
     published: Mapping[str, Mapping[str, float]],
     title: str,
 ) -> Figure:
-    """Both algorithms across scenarios: success, time, path, deviation (§4.4.3)."""
+    """Every algorithm across scenarios: success, time, path, deviation (§4.4.3)."""
     scenarios = sorted({str(g["scenario"]) for g in groups}, key=lambda sc: group_order("", "", sc))
-    algorithms = sorted({str(g["algorithm"]) for g in groups})
+    algorithms = sorted({str(g["algorithm"]) for g in groups}, key=_algorithm_rank)
     fig = _new_figure(11.0, 7.0)
     axes = fig.subplots(2, 2)
     panels = (

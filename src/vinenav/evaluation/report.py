@@ -373,7 +373,7 @@ def render_markdown(
         out += _side_by_side(wgroups, name)
         out += [
             "",
-            f"![Comparison of both algorithms]({_rel(comparisons[name], root)})",
+            f"![Comparison of the algorithms]({_rel(comparisons[name], root)})",
             "",
             "*Both algorithms across scenarios (bars: mean, whiskers: 95 % interval; "
             "dashed: the thesis' numbers, standard conditions).*",

@@ -178,8 +178,9 @@ def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     }
 
 
-#: Scenarios in the thesis' order (§4.2.3–4.2.4); others after them, alphabetically.
-SCENARIO_ORDER = ("standard", "misaligned", "teleop")
+#: Scenarios in the thesis' order (§4.2.3–4.2.4), then vinenav's; others after them,
+#: alphabetically.
+SCENARIO_ORDER = ("standard", "misaligned", "teleop", "gnss_degraded")
 
 
 def group_order(world: str, algorithm: str, scenario: str) -> tuple[str, str, int, str]:

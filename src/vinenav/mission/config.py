@@ -22,8 +22,9 @@ class GnssDegradedConfig(ConfigModel):
     extra σ per axis is drawn per run (seeded) in [``canopy_std_min_m``,
     ``canopy_std_max_m``], a constant multipath bias of σ ``bias_std_m`` per axis is
     drawn once per run, and NO_FIX outages of ``outage_duration_s`` recur every
-    0.5–1.5 × ``outage_interval_s`` of time under the canopy. Outside the block (the
-    headlands) the receiver keeps its RTK fix.
+    0.5–1.5 × ``outage_interval_s`` of time under the canopy. Leaving the block, the
+    degradation persists ``recovery_s`` (RTK re-convergence) before the fix is RTK
+    again in the headland.
     """
 
     canopy_std_min_m: float = Field(
@@ -40,6 +41,13 @@ class GnssDegradedConfig(ConfigModel):
     )
     outage_duration_s: float = Field(
         4.0, ge=0.0, le=600.0, description="s, 0–600, duration of each NO_FIX outage"
+    )
+    recovery_s: float = Field(
+        10.0,
+        ge=0.0,
+        le=600.0,
+        description="s, 0–600, the degraded σ and bias persist this long after leaving the "
+        "block: RTK re-convergence takes seconds, so the row end is not an RTK fix",
     )
 
     @model_validator(mode="after")

@@ -1,4 +1,4 @@
-"""The scenarios of §4.2.3–4.2.4: ``standard``, ``misaligned`` and ``teleop``.
+"""The scenarios of §4.2.3–4.2.4 (``standard``, ``misaligned``, ``teleop``) and ``gnss_degraded``.
 
 - ``standard``: spawned at the centre of the first row, no manipulation.
 - ``misaligned``: spawned with a lateral offset of −1 m (to the right) from the
@@ -12,6 +12,13 @@
   and one more in the second turn when the mission has one. A window opens a seeded
   delay after its phase starts (the mission's navigation mode), so it always falls
   inside the phase it is meant for.
+- ``gnss_degraded`` (not in the thesis; what vineyards do to GNSS, DESIGN.md §4):
+  spawned at the centre; inside the vine block the fix degrades from RTK to
+  SBAS/single-point class — extra σ per axis drawn per seed in 0.6–1.5 m, a seeded
+  constant bias (σ 0.5 m per axis) the covariance does not show, and NO_FIX outages
+  of 4 s every 10–30 s of canopy time; out of the block the degradation lasts 10 s
+  more (RTK re-convergence), so the row ends are never RTK fixes
+  (:class:`~vinenav.mission.config.GnssDegradedConfig`).
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vinenav.core.messages import Twist
+from vinenav.mission.config import GnssDegradedConfig
+from vinenav.sim.config import GnssConfig
 from vinenav.world import WorldConfig
 
 #: m, clearance kept between the footprint and the canopy band at a misaligned start.
@@ -78,3 +87,18 @@ def teleop_plan(seed: int, phases: int) -> tuple[TeleopWindow, ...]:
         out.append(TeleopWindow(phase, delay, half, Twist(v, yaw / half)))
         out.append(TeleopWindow(phase, delay + half, half, Twist(v, -back * yaw / half)))
     return tuple(out)
+
+
+def degraded_gnss(base: GnssConfig, seed: int, cfg: GnssDegradedConfig) -> GnssConfig:
+    """The receiver of ``gnss_degraded``: ``base`` with the seeded canopy degradation."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x6A55]))
+    canopy_std = float(rng.uniform(cfg.canopy_std_min_m, cfg.canopy_std_max_m))
+    return base.model_copy(
+        update={
+            "canopy_noise_std_m": canopy_std,
+            "canopy_bias_std_m": cfg.bias_std_m,
+            "canopy_outage_interval_s": cfg.outage_interval_s,
+            "canopy_outage_duration_s": cfg.outage_duration_s,
+            "canopy_recovery_s": cfg.recovery_s,
+        }
+    )

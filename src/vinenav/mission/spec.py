@@ -15,11 +15,11 @@ from vinenav.core.errors import VinenavError
 from vinenav.io.config import ConfigModel
 from vinenav.mission.config import MissionConfig
 
-Algorithm = Literal["gnss", "lidar"]
-Scenario = Literal["standard", "misaligned", "teleop"]
+Algorithm = Literal["gnss", "lidar", "hybrid"]
+Scenario = Literal["standard", "misaligned", "teleop", "gnss_degraded"]
 
-ALGORITHMS: tuple[str, ...] = ("gnss", "lidar")
-SCENARIOS: tuple[str, ...] = ("standard", "misaligned", "teleop")
+ALGORITHMS: tuple[str, ...] = ("gnss", "lidar", "hybrid")
+SCENARIOS: tuple[str, ...] = ("standard", "misaligned", "teleop", "gnss_degraded")
 
 
 class MissionError(VinenavError):
@@ -30,10 +30,14 @@ class MissionSpec(ConfigModel):
     """One run of the thesis mission."""
 
     algorithm: Algorithm = Field(
-        "lidar", description="gnss = baseline (§3.3), lidar = position agnostic (§3.4)"
+        "lidar",
+        description="gnss = baseline (§3.3), lidar = position agnostic (§3.4), hybrid = "
+        "position agnostic with GNSS end of row while the fix is trustworthy (Chapter 5)",
     )
     scenario: Scenario = Field(
-        "standard", description="standard | misaligned (−1 m) | teleop (§4.2.3–4.2.4)"
+        "standard",
+        description="standard | misaligned (−1 m) | teleop (§4.2.3–4.2.4) | gnss_degraded "
+        "(canopy-degraded GNSS, DESIGN.md §4)",
     )
     world_file: str | None = Field(
         None, description="world YAML file; None = the built-in thesis world (§4.2.2)"

@@ -4,7 +4,8 @@
 0/10), the localization (20), the navigation server (40) and the main tree, with
 the parameters of :class:`~vinenav.mission.config.MissionConfig` applied to the
 components' defaults (docs/decisions.md, "The thesis mission"). ``map → odom`` is the
-map EKF's for the baseline (GNSS fused) and a static identity for position agnostic.
+map EKF's for the baseline (GNSS fused) and a static identity for position agnostic
+and hybrid (which uses GNSS only to end rows).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from vinenav.io.config import load_config
 from vinenav.localization import Localization
 from vinenav.mission.config import MissionConfig
 from vinenav.mission.nodes import mission_registry
-from vinenav.mission.scenarios import start_config
+from vinenav.mission.scenarios import degraded_gnss, start_config
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
 from vinenav.perception import PerceptionConfig
@@ -36,7 +37,7 @@ from vinenav.sim import SimConfig, Simulator
 from vinenav.world import World, WorldConfig
 
 #: Algorithm → the frame its main tree navigates in.
-NAV_FRAME = {"gnss": "map", "lidar": "local"}
+NAV_FRAME = {"gnss": "map", "lidar": "local", "hybrid": "local"}
 
 
 def load_mission_world(spec: MissionSpec) -> World:
@@ -164,13 +165,18 @@ def initial_blackboard(tree: BtTree, rows: int) -> None:
         ("first_tf", True),
         ("gps_check", True),
         ("goal_reached", False),
+        ("lidar_end", True),
     ):
         bb.set(key, value)
 
 
 def sim_config(spec: MissionSpec) -> SimConfig:
-    """The simulator's config for the spec's scenario."""
-    return SimConfig()
+    """The simulator's config for the spec's scenario (``gnss_degraded``: its receiver)."""
+    cfg = SimConfig()
+    if spec.scenario != "gnss_degraded":
+        return cfg
+    gnss = degraded_gnss(cfg.gnss, spec.seed, spec.config.gnss_degraded)
+    return cfg.model_copy(update={"gnss": gnss})
 
 
 class MissionStack:

@@ -142,6 +142,13 @@ class GnssConfig(ConfigModel):
     canopy_outage_duration_s: float = Field(
         0.0, ge=0.0, le=600.0, description="s, duration of each canopy NO_FIX outage"
     )
+    canopy_recovery_s: float = Field(
+        0.0,
+        ge=0.0,
+        le=600.0,
+        description="s, the canopy σ and bias persist this long after leaving the vine "
+        "block (RTK re-convergence); 0 = the fix recovers at once",
+    )
 
 
 class SimConfig(ConfigModel):

@@ -10,7 +10,9 @@ constant multipath bias (σ ``canopy_bias_std_m`` per axis, drawn once per run) 
 added, which the reported covariance does not show, and outages of
 ``canopy_outage_duration_s`` start after every 0.5–1.5 × ``canopy_outage_interval_s``
 of time spent inside the block: the receiver then reports NO_FIX with a NaN
-position. Both are off by default and draw nothing from the stream then.
+position. Leaving the block, the canopy σ and bias persist for
+``canopy_recovery_s`` (RTK re-convergence). All are off by default and draw nothing
+from the stream then.
 
 pymap3d costs ~0.1 ms per scalar conversion, a third of the simulator's budget at
 5 Hz. :class:`LocalGeodeticMap` fits, once per world, a bivariate cubic to exact
@@ -132,6 +134,7 @@ class GnssModel:
         self._canopy_time_s = 0.0
         self._last_stamp_s: float | None = None
         self._outage_until_s = -math.inf
+        self._last_canopy_s = -math.inf
         self._next_outage_s = self._outage_gap_s()
         #: (start_s, end_s) of every outage so far.
         self.outages: list[tuple[float, float]] = []
@@ -162,6 +165,9 @@ class GnssModel:
         cfg = self.config
         std = cfg.noise_std_m
         if under_canopy:
+            self._last_canopy_s = stamp_s
+        degraded = stamp_s - self._last_canopy_s <= cfg.canopy_recovery_s
+        if degraded:
             std = math.hypot(std, cfg.canopy_noise_std_m)
         n = self._rng.standard_normal(3)
         if self._in_outage(stamp_s, under_canopy):
@@ -175,7 +181,7 @@ class GnssModel:
                 position_covariance_type=CovarianceType.UNKNOWN,
             )
         east, north = x_m + std * float(n[0]), y_m + std * float(n[1])
-        if under_canopy:
+        if degraded:
             east, north = east + self.bias_m[0], north + self.bias_m[1]
         if self.geodetic is None:
             point = enu_to_geodetic(self.origin, east, north)

@@ -1,0 +1,95 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Hybrid MainBT (thesis Chapter 5, conclusion): the position agnostic tree (§3.4.1,
+  Fig. 3.12-3.14) whose end of row comes from GNSS while the fix is trustworthy (status
+  >= FIX, horizontal sigma <= 0.1 m, fresh) and from the LiDAR test (§3.4.4) otherwise.
+  Ticked at 10 Hz (§4.2.2). Navigation frame: `local`; GNSS only detects row ends.
+
+  Blackboard keys set by the mission before the first tick:
+    rows (int)            rows to cover: the start of the end-of-mission down counter
+    inrow (bool)          navigation mode: true = in-row, false = end-row
+    clustering (bool)     Enable Clustering
+    settling (bool)       Settling (true at start: fill the EMA window before moving)
+    first_tf (bool)       compute the `local` frame on the first tick
+    goal_reached (bool)   the end-row trajectory's last goal was reached
+    row_ends (int)        row ends detected so far (written by the down counter)
+    lidar_end (bool)      LiDAR end-of-row test on (written each in-row tick by EndOfRowSource)
+-->
+<root BTCPP_format="4" main_tree_to_execute="MainHybrid">
+  <BehaviorTree ID="MainHybrid">
+    <PipelineSequence name="Root">
+      <RowsDownCounterAction name="EndRowDownCounter" rows="{rows}" inrow="{inrow}"
+                             topic_name="/end_of_mission" remaining="{rows_remaining}" row_ends="{row_ends}"/>
+      <RosTopicCondition name="EndOfMission" topic_name="/end_of_mission" expected="false"/>
+      <Fallback name="FirstTF">
+        <Sequence name="ComputeFirstTF">
+          <BlackboardBoolCondition name="IsFirstTF" key="{first_tf}"/>
+          <FixedFramePubNodeAction name="ComputeLocalFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="local" update="true" transform="{local_transform}"/>
+          <setBlackboardBoolAction name="DisableFirstTF" key="{first_tf}" value="false"/>
+        </Sequence>
+        <FixedFramePubNodeAction name="PublishLocalFrame" parent_frame="map" child_frame="base_link"
+                                 frame_id="local" update="false" transform="{local_transform}"/>
+      </Fallback>
+      <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>
+      <ReactiveFallback name="Settling">
+        <BlackboardBoolCondition name="IsNotSettling" key="{settling}" expected="false"/>
+        <Delay delay_msec="1500">
+          <setBlackboardBoolAction name="SettlingDone" key="{settling}" value="false"/>
+        </Delay>
+      </ReactiveFallback>
+      <ReactiveFallback name="Nav">
+        <SubTree ID="InRow" _autoremap="true"/>
+        <SubTree ID="EndRow" _autoremap="true"/>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.13, with the end of row from GNSS or LiDAR -->
+  <BehaviorTree ID="InRow">
+    <PipelineSequence name="InRow">
+      <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
+      <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+      <Fallback name="EndOfRowSource">
+        <Sequence name="GnssEndOfRow">
+          <GnssFixTrustworthyCondition name="IsFixTrustworthy" fix_topic="/gps/fix"
+                                       max_sigma_m="0.1" max_age_s="1.0"/>
+          <setBlackboardBoolAction name="DisableLidarEnd" key="{lidar_end}" value="false"/>
+          <GnssEndOfRowAction name="GnssRowEnd" waypoints_file="" threshold_m="0.1"
+                              max_lateral_m="1.0" row_ends="{row_ends}" inrow="{inrow}"/>
+        </Sequence>
+        <setBlackboardBoolAction name="EnableLidarEnd" key="{lidar_end}" value="true"/>
+      </Fallback>
+      <RowLinesNodeAction name="RowLines" frame_id="local" detect_end="{lidar_end}" inrow="{inrow}"/>
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="local" delta_x_m="2.0"
+                               goals="{goals}"/>
+      <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+    </PipelineSequence>
+  </BehaviorTree>
+
+  <!-- Fig. 3.14 -->
+  <BehaviorTree ID="EndRow">
+    <PipelineSequence name="EndRow">
+      <BlackboardBoolCondition name="IsEndrow" key="{inrow}" expected="false"/>
+      <ReactiveFallback name="Endrow">
+        <Sequence name="EndrowGoalReached">
+          <BlackboardBoolCondition name="GoalReached" key="{goal_reached}"/>
+          <FixedFramePubNodeAction name="UpdateLocalFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="local" update="true" transform="{local_transform}"/>
+          <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
+          <setBlackboardBoolAction name="EnableSettling" key="{settling}" value="true"/>
+          <setBlackboardBoolAction name="ClearGoalReached" key="{goal_reached}" value="false"/>
+          <setBlackboardBoolAction name="SetInrow" key="{inrow}" value="true"/>
+        </Sequence>
+        <Sequence name="EndrowNav">
+          <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="local"
+                                   goals_number="6" theta_tot_deg="180" extra_goals="true"
+                                   exit_distance_m="1.0" entry_distance_m="1.5"
+                                   first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
+          <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+        </Sequence>
+      </ReactiveFallback>
+    </PipelineSequence>
+  </BehaviorTree>
+</root>

@@ -1,0 +1,63 @@
+"""The hybrid algorithm (Chapter 5's fusion) and the gnss_degraded scenario, whole missions."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from vinenav.cli.main import main
+from vinenav.evaluation.metrics import compute_metrics
+from vinenav.evaluation.output import run_timed
+from vinenav.mission.config import GnssDegradedConfig
+from vinenav.mission.scenarios import degraded_gnss
+from vinenav.mission.spec import MissionSpec
+from vinenav.mission.stack import sim_config
+from vinenav.sim.config import GnssConfig
+
+
+def test_hybrid_under_degraded_gnss_covers_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    argv = ["run", "--algorithm", "hybrid", "--scenario", "gnss_degraded", "--seed", "1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert "hybrid-gnss_degraded-1: mission succeeded" in capsys.readouterr().out
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["rows_completed"] == 3
+    assert metrics["collisions"] == 0
+    assert metrics["endrow"]["precision_pct"] == 100.0
+    assert metrics["endrow"]["accuracy_pct"] == 100.0
+    assert metrics["center_deviation_m"]["mean"] <= 0.25
+
+
+def test_baseline_misses_the_row_end_under_degraded_gnss() -> None:
+    spec = MissionSpec(algorithm="gnss", scenario="gnss_degraded", seed=0, rows=1, timeout_s=120)
+    result = run_timed(spec)
+    metrics = compute_metrics(result.record, result.world)
+    assert metrics["success"] is False
+    assert metrics["endrow"]["true_positives"] == 0
+
+
+def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:
+    # Standard: RTK everywhere, so the row end comes from the fix (0.1 m lead), closer
+    # to the true end than the LiDAR x_max test's (about 0.2 m for seed 0).
+    result = run_timed(MissionSpec(algorithm="hybrid", scenario="standard", seed=0, rows=1))
+    metrics = compute_metrics(result.record, result.world)
+    assert metrics["success"] is True, metrics["failure_reason"]
+    assert metrics["endrow"]["true_positives"] == 1
+    assert metrics["endrow"]["distance_error_m"]["max"] <= 0.12
+
+
+def test_gnss_degraded_receiver_is_seeded_and_documented_defaults() -> None:
+    cfg = GnssDegradedConfig()
+    a = degraded_gnss(GnssConfig(), 3, cfg)
+    assert a == degraded_gnss(GnssConfig(), 3, cfg)
+    assert a != degraded_gnss(GnssConfig(), 4, cfg)
+    assert 0.6 <= a.canopy_noise_std_m <= 1.5
+    assert (a.canopy_bias_std_m, a.canopy_outage_duration_s) == (0.5, 4.0)
+    assert a.canopy_recovery_s == 10.0
+    assert sim_config(MissionSpec(scenario="standard")).gnss == GnssConfig()
+    degraded = sim_config(MissionSpec(scenario="gnss_degraded", seed=3))
+    assert degraded.gnss == a

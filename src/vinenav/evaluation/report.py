@@ -123,9 +123,12 @@ def build_report(
     comparisons: dict[str, Path] = {}
     for name in sorted({str(g["world"]) for g in summary["groups"]}):
         groups = [g for g in summary["groups"] if g["world"] == name]
-        fig = comparison_figure(
-            groups, THESIS_PUBLISHED, f"Baseline vs position agnostic — {name} world"
+        algos = " vs ".join(
+            algorithm_label(a)
+            for a in ("gnss", "lidar", "hybrid")
+            if any(g["algorithm"] == a for g in groups)
         )
+        fig = comparison_figure(groups, THESIS_PUBLISHED, f"{algos} — {name} world")
         comparisons[name] = save_figure(fig, fig_dir / f"{name}_comparison.png")
         written.append(comparisons[name])
     text = render_markdown(summary, entries, group_figs, comparisons, root, title=title)

@@ -3,7 +3,7 @@
 Nodes: the BT.CPP/Nav2 built-ins (:func:`vinenav.bt.catalog.default_registry`), the
 NavBT leaves of :mod:`vinenav.navigation` and the thesis' nodes of
 :mod:`vinenav.behaviors`. Trees: the XML files in the ``trees/`` folder of each of
-those packages (``main_gnss``, ``main_lidar``, ``nav_through_poses``).
+those packages (``main_gnss``, ``main_lidar``, ``main_hybrid``, ``nav_through_poses``).
 
 It lives here, above ``behaviors``, because ``bt`` must not import the packages
 built on it (docs/architecture.md). ``vinenav tree`` uses it too.

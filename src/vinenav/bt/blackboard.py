@@ -93,14 +93,6 @@ class Blackboard:
                 board = board._parent
                 continue
             return board, key, False
-            mapped = board._remapping.get(key)
-            if mapped is not None and board._parent is not None:
-                board, key = board._parent, mapped
-                continue
-            if board._autoremap and board._parent is not None and not key.startswith("_"):
-                board = board._parent
-                continue
-            return board, key
 
     def has(self, key: str) -> bool:
         """True if ``key`` is readable from this scope."""

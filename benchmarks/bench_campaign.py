@@ -1,11 +1,12 @@
 """Campaign and recorder speed (issue 7).
 
-- The thesis campaign: 2 algorithms × 3 scenarios × 10 runs on the thesis world,
-  ``--jobs 2``: wall time, target ≤ 3 min on 2 cores.
+- The thesis campaign: 2 algorithms × 3 scenarios × N runs on the thesis world,
+  ``--jobs 2``: wall time, target 3 min for N = 10 on 2 cores (18 s per seed).
 - The recorder: messages written per second (Odometry and LaserScan, the bulk of a
   bag), so ``--record`` stays a small fraction of a run.
 
-Environment: ``VINENAV_BENCH_RUNS`` (seeds per combination, default 10),
+Environment: ``VINENAV_BENCH_RUNS`` (seeds per combination, default 2 so that ``make bench``
+stays short; 10 is the thesis campaign),
 ``VINENAV_BENCH_CAMPAIGN_OUT`` (keep the campaign there instead of a temporary
 directory; re-running resumes it), ``VINENAV_BENCH_PUBLISH=1`` (copy its report and
 figures to ``docs/results/thesis-campaign.md``).
@@ -86,7 +87,7 @@ def main() -> None:
     report("recorder: nav_msgs/Odometry written per second", odom_hz, "msg/s", "≥ 5000")
     report("recorder: 1081-beam LaserScan written per second", scan_hz, "msg/s", "≥ 1000")
 
-    runs = int(os.environ.get("VINENAV_BENCH_RUNS", "10"))
+    runs = int(os.environ.get("VINENAV_BENCH_RUNS", "2"))
     keep = os.environ.get("VINENAV_BENCH_CAMPAIGN_OUT")
     tmp_dir = None if keep else tempfile.TemporaryDirectory()
     out = Path(keep) if keep else Path(tmp_dir.name)  # type: ignore[union-attr]
@@ -101,7 +102,7 @@ def main() -> None:
             f"campaign: 2 algorithms × 3 scenarios × {runs} runs, thesis world, --jobs 2",
             wall,
             "s",
-            "≤ 180 s on 2 cores",
+            f"≤ {18 * runs} s on 2 cores, i.e. 60 runs in 3 min",
         )
         print(
             f"  {result.done} runs now, {result.skipped} resumed, {result.failed} failed; "

@@ -11,6 +11,8 @@ from typing import Any
 
 from vinenav.evaluation.campaign import (
     ALGORITHMS,
+    KNOWN_ALGORITHMS,
+    KNOWN_SCENARIOS,
     SCENARIOS,
     CampaignConfig,
     LineProgress,
@@ -37,13 +39,19 @@ def register(subparsers: Any) -> None:
         "--algorithms",
         type=_csv,
         default=ALGORITHMS,
-        help=f"comma-separated, from {','.join(ALGORITHMS)} (default: all)",
+        help=(
+            f"comma-separated, from {','.join(KNOWN_ALGORITHMS)} "
+            f"(default: {','.join(ALGORITHMS)}, the thesis pair)"
+        ),
     )
     p.add_argument(
         "--scenarios",
         type=_csv,
         default=SCENARIOS,
-        help=f"comma-separated, from {','.join(SCENARIOS)} (default: all)",
+        help=(
+            f"comma-separated, from {','.join(KNOWN_SCENARIOS)} "
+            f"(default: {','.join(SCENARIOS)}, the thesis' three)"
+        ),
     )
     p.add_argument("--runs", type=int, default=10, help="seeds per combination (default: 10)")
     p.add_argument("--seed-base", type=int, default=0, help="first seed (default: 0)")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from vinenav.core.clock import NS_PER_S, Clock
 from vinenav.core.errors import VinenavError
@@ -23,12 +23,10 @@ class ExecutorError(VinenavError):
     """A bad task definition (non-positive rate, duplicate name)."""
 
 
-@dataclass(order=True, slots=True)
-class _Entry:
-    due_ns: int
-    priority: int
-    order: int
-    name: str = field(compare=False)
+# A queue entry: (due_ns, priority, order, name). Plain tuples compare in C, far
+# cheaper than an ordered dataclass; ``order`` is unique per task, so ``name`` never
+# takes part in the comparison.
+_Entry = tuple[int, int, int, str]
 
 
 @dataclass(slots=True)
@@ -69,7 +67,7 @@ class Executor:
         self._order += 1
         self._tasks[name] = task
         first_ns = self.clock.now_ns if first_at_s is None else round(first_at_s * NS_PER_S)
-        heapq.heappush(self._queue, _Entry(first_ns, priority, task.order, name))
+        heapq.heappush(self._queue, (first_ns, priority, task.order, name))
 
     def remove_task(self, name: str) -> None:
         """Stop running ``name``."""
@@ -82,7 +80,8 @@ class Executor:
     def run_until(self, t_s: float) -> None:
         """Run every task due up to and including ``t_s``; the clock ends at ``t_s``."""
         end_ns = round(t_s * NS_PER_S)
-        while self._queue and self._queue[0].due_ns <= end_ns:
+        queue = self._queue
+        while queue and queue[0][0] <= end_ns:
             self._run_next()
         if end_ns > self.clock.now_ns:
             self.clock.advance_to(end_ns)
@@ -107,11 +106,10 @@ class Executor:
         return done()
 
     def _run_next(self) -> None:
-        entry = heapq.heappop(self._queue)
-        task = self._tasks.get(entry.name)
-        if task is None or task.order != entry.order:
+        due_ns, priority, order, name = heapq.heappop(self._queue)
+        task = self._tasks.get(name)
+        if task is None or task.order != order:
             return
-        self.clock.advance_to(entry.due_ns)
-        entry.due_ns += task.period_ns
-        heapq.heappush(self._queue, entry)
+        self.clock.advance_to(due_ns)
+        heapq.heappush(self._queue, (due_ns + task.period_ns, priority, order, name))
         task.callback(self.clock.now_s)

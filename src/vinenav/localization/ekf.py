@@ -138,20 +138,31 @@ class PlanarEkf:
         h: FloatArray | None = None,
         angle_rows: tuple[int, ...] = (),
         threshold: float | None = None,
+        picks: slice | None = None,
     ) -> UpdateOutcome:
         """Fuse measurement ``z`` (m,) with Jacobian ``H`` (m, 7) and noise ``R`` (m, m).
 
         ``h`` is the predicted measurement (default H·x); ``angle_rows`` are wrapped.
+        ``picks`` says that ``H`` is the :func:`selection` of the state components in
+        that slice: H·x, H·P and H·P·Hᵀ are then read as slices (the same numbers,
+        without the products).
         """
         if H.shape[0] == 1:
-            return self._update_scalar(z, H, R, h=h, wrap=bool(angle_rows), threshold=threshold)
+            return self._update_scalar(
+                z, H, R, h=h, wrap=bool(angle_rows), threshold=threshold, picks=picks
+            )
         x, P = self.x, self.P
-        pred = H @ x if h is None else h
+        if picks is None:
+            pred = H @ x if h is None else h
+            HP = H @ P
+            S = HP @ H.T + R
+        else:
+            pred = x[picks] if h is None else h
+            HP = P[picks]
+            S = HP[:, picks] + R
         y = z - pred
         for row in angle_rows:
             y[row] = wrap_angle(float(y[row]))
-        HP = H @ P
-        S = HP @ H.T + R
         S_inv = small_inverse(S)
         if S_inv is None:
             return UpdateOutcome(False, math.inf)
@@ -178,15 +189,22 @@ class PlanarEkf:
         h: FloatArray | None,
         wrap: bool,
         threshold: float | None,
+        picks: slice | None = None,
     ) -> UpdateOutcome:
         """:meth:`update` of a 1-D measurement: S is a number, K = P Hᵀ / S."""
         x, P = self.x, self.P
-        row = H[0]
-        y = float(z[0]) - float(row @ x if h is None else h[0])
+        if picks is None:
+            row = H[0]
+            y = float(z[0]) - float(row @ x if h is None else h[0])
+            HP = row @ P
+            s = float(HP @ row) + float(R[0, 0])
+        else:
+            i = picks.start
+            y = float(z[0]) - float(x[i] if h is None else h[0])
+            HP = P[i]
+            s = float(HP[i]) + float(R[0, 0])
         if wrap:
             y = wrap_angle(y)
-        HP = row @ P
-        s = float(HP @ row) + float(R[0, 0])
         if s == 0.0 or not math.isfinite(s):
             return UpdateOutcome(False, math.inf)
         d2 = y * y / s

@@ -46,6 +46,10 @@ _H_YAW = selection(StateIndex.YAW)
 _H_GYRO_RAW = selection(StateIndex.WZ)
 _H_GYRO_BIASED = _H_GYRO_RAW.copy()
 _H_GYRO_BIASED[0, StateIndex.GYRO_BIAS] = 1.0
+# The slices that the pure selections above pick (PlanarEkf.update's ``picks``).
+_PICK_TWIST = slice(StateIndex.VX, StateIndex.WZ + 1)
+_PICK_YAW = slice(StateIndex.YAW, StateIndex.YAW + 1)
+_PICK_GYRO = slice(StateIndex.WZ, StateIndex.WZ + 1)
 
 Measurement = Odometry | Imu | NavSatFix
 
@@ -176,7 +180,11 @@ class Localization:
         for name, flt in self._filters():
             flt.predict_to(stamp_s)
             out = flt.ekf.update(
-                z.copy(), _H_TWIST, R, threshold=self.config.odom_twist_rejection_threshold
+                z.copy(),
+                _H_TWIST,
+                R,
+                threshold=self.config.odom_twist_rejection_threshold,
+                picks=_PICK_TWIST,
             )
             self.counts.count(_TWIST_COUNT[name], out.accepted)
 
@@ -201,7 +209,11 @@ class Localization:
             )
             H = _H_GYRO_BIASED if with_bias else _H_GYRO_RAW
             out = flt.ekf.update(
-                z_rate.copy(), H, R_rate, threshold=self.config.imu_rate_rejection_threshold
+                z_rate.copy(),
+                H,
+                R_rate,
+                threshold=self.config.imu_rate_rejection_threshold,
+                picks=None if with_bias else _PICK_GYRO,
             )
             self.counts.count(_RATE_COUNT[name], out.accepted)
         if self.map is not None and self.config.fuse_imu_yaw_in_map:
@@ -211,6 +223,7 @@ class Localization:
                 np.array([[yaw_var]]),
                 angle_rows=(0,),
                 threshold=self.config.imu_yaw_rejection_threshold,
+                picks=_PICK_YAW,
             )
             self.counts.count("map/imu_yaw", out.accepted)
 

@@ -111,11 +111,12 @@ class PlanarEkf:
         if dt_s <= 0.0:
             return
         x = self.x
-        yaw, vx, vy, wz = x[2], x[3], x[4], x[5]
+        # Python floats: the same IEEE arithmetic as numpy scalars, without their cost.
+        px, py, yaw, vx, vy, wz, _ = x.tolist()
         c, s = math.cos(yaw), math.sin(yaw)
-        x[0] += (vx * c - vy * s) * dt_s
-        x[1] += (vx * s + vy * c) * dt_s
-        x[2] = wrap_angle(float(yaw + wz * dt_s))
+        x[0] = px + (vx * c - vy * s) * dt_s
+        x[1] = py + (vx * s + vy * c) * dt_s
+        x[2] = wrap_angle(yaw + wz * dt_s)
         F = self._F
         F[0, 2] = -(vx * s + vy * c) * dt_s
         F[0, 3] = c * dt_s

@@ -103,8 +103,9 @@ def _e_step(x: FloatArray, y: FloatArray, params: FloatArray) -> tuple[FloatArra
     ``params`` rows: (w, μx, μy, a, b, c) for each component.
     """
     logp = []
+    rows: list[list[float]] = params.tolist()  # Python floats: cheaper scalar arithmetic
     for k in range(2):  # two components, each vectorised over the points
-        w, mx, my, a, b, c = params[k]
+        w, mx, my, a, b, c = rows[k]
         det = a * c - b * b
         if not (det > _MIN_DET and w > 0.0 and math.isfinite(det)):
             return None

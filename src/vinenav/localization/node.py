@@ -163,7 +163,8 @@ class Localization:
 
     def _fuse_twist(self, msg: Odometry, stamp_s: float) -> None:
         sensors = self.config.sensors
-        wz = msg.twist.angular_z_radps
+        twist = msg.twist
+        wz = twist.angular_z_radps
         var = [
             sensors.odom_vx_std_mps**2,
             sensors.odom_vy_std_mps**2,
@@ -171,12 +172,14 @@ class Localization:
         ]
         if sensors.use_message_covariance:
             # The configured wheel noise is a floor: encoders cannot see their own slip.
-            cov = np.asarray(msg.twist_covariance, dtype=np.float64)
-            for i in range(3):
-                msg_var = float(cov[i, i])
+            msg_vars: list[float] = (
+                np.asarray(msg.twist_covariance, dtype=np.float64).diagonal()[:3].tolist()
+            )
+            for i, msg_var in enumerate(msg_vars):
                 var[i] = max(var[i], msg_var if math.isfinite(msg_var) else 0.0)
-        z = np.array([msg.twist.linear_x_mps, msg.twist.linear_y_mps, wz])
-        R = np.diag(var)
+        z = np.array([twist.linear_x_mps, twist.linear_y_mps, wz])
+        R = np.zeros((3, 3))
+        R.flat[::4] = var
         for name, flt in self._filters():
             flt.predict_to(stamp_s)
             out = flt.ekf.update(

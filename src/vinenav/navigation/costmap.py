@@ -87,7 +87,8 @@ class Costmap2D:
         nx, ny = self.size_x, self.size_y
         ix = np.floor((x_m - self.origin_x_m) / self.resolution_m).astype(np.intp)
         iy = np.floor((y_m - self.origin_y_m) / self.resolution_m).astype(np.intp)
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        # Negative indices read as unsigned exceed any grid size: two comparisons.
+        inside = (ix.view(np.uintp) < nx) & (iy.view(np.uintp) < ny)
         if inside.all():
             out: NDArray[np.uint8] = self.costs[iy, ix]
             return out

@@ -71,12 +71,21 @@ def scan_clear_cells(
     valid = (start_m + resolution_m * k)[None, :] < length[:, None]
     fx = (origin_xy[0] - grid_origin_xy[0] + d[:, 0] * start_m) / resolution_m
     fy = (origin_xy[1] - grid_origin_xy[1] + d[:, 1] * start_m) / resolution_m
-    ix = np.floor(fx[:, None] + d[:, 0:1] * k[None, :])[valid].astype(np.intp)
-    iy = np.floor(fy[:, None] + d[:, 1:2] * k[None, :])[valid].astype(np.intp)
+    gx = fx[:, None] + d[:, 0:1] * k[None, :]
+    ix = np.floor(gx, out=gx)[valid].astype(np.intp)
+    gy = fy[:, None] + d[:, 1:2] * k[None, :]
+    iy = np.floor(gy, out=gy)[valid].astype(np.intp)
     ny, nx = shape
-    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+    inside = _inside(ix, iy, nx, ny)
     out: IntArray = iy[inside] * nx + ix[inside]
     return out
+
+
+def _inside(ix: IntArray, iy: IntArray, nx: int, ny: int) -> NDArray[np.bool_]:
+    """0 ≤ ix < nx and 0 ≤ iy < ny in two comparisons: a negative index read as
+    unsigned is larger than any grid size."""
+    inside: NDArray[np.bool_] = (ix.view(np.uintp) < nx) & (iy.view(np.uintp) < ny)
+    return inside
 
 
 def points_to_cells(
@@ -89,7 +98,7 @@ def points_to_cells(
     ny, nx = shape
     ix = np.floor((xy_m[:, 0] - grid_origin_xy[0]) / resolution_m).astype(np.intp)
     iy = np.floor((xy_m[:, 1] - grid_origin_xy[1]) / resolution_m).astype(np.intp)
-    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+    inside = _inside(ix, iy, nx, ny)
     return iy[inside] * nx + ix[inside]
 
 

@@ -75,3 +75,36 @@ def test_updates_match_the_textbook_form_on_random_states() -> None:
         assert out.mahalanobis == pytest.approx(math.sqrt(d2_ref), rel=1e-9)
         np.testing.assert_allclose(ekf.x, x_ref, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(ekf.P, P_ref, rtol=1e-8, atol=1e-13)
+
+
+@pytest.mark.parametrize(
+    ("indices", "picks"),
+    [
+        ((StateIndex.VX, StateIndex.VY, StateIndex.WZ), slice(3, 6)),
+        ((StateIndex.X, StateIndex.Y), slice(0, 2)),
+        ((StateIndex.YAW,), slice(2, 3)),
+        ((StateIndex.WZ,), slice(5, 6)),
+    ],
+)
+def test_selection_slices_give_the_same_bits_as_the_products(
+    indices: tuple[StateIndex, ...], picks: slice
+) -> None:
+    """``picks`` reads H·x, H·P, H·P·Hᵀ as slices: the same numbers, gate included."""
+    rng = np.random.default_rng(11)
+    H = selection(*indices)
+    m = len(indices)
+    for _ in range(50):
+        A = rng.normal(size=(STATE_SIZE, STATE_SIZE)) * 0.1
+        P = A @ A.T + 1e-4 * np.eye(STATE_SIZE)
+        x = rng.normal(size=STATE_SIZE)
+        z = H @ x + rng.normal(size=m) * 0.3
+        R = np.diag(rng.uniform(1e-4, 1e-2, size=m))
+        wrap = (0,) if indices == (StateIndex.YAW,) else ()
+        a = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        b = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        a.P, b.P = P.copy(), P.copy()
+        out_a = a.update(z.copy(), H, R, angle_rows=wrap, threshold=3.0)
+        out_b = b.update(z.copy(), H, R, angle_rows=wrap, threshold=3.0, picks=picks)
+        assert out_a == out_b
+        assert a.x.tobytes() == b.x.tobytes()
+        assert a.P.tobytes() == b.P.tobytes()

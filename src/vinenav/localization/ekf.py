@@ -215,7 +215,7 @@ class PlanarEkf:
         K = HP / s
         x += K * y
         x[2] = wrap_angle(float(x[2]))
-        P = np.subtract(P, np.outer(K, HP))
+        P = np.subtract(P, K[:, None] * HP[None, :])  # np.outer, without its wrapping
         P += P.T
         P *= 0.5
         self.P = P

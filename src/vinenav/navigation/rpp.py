@@ -84,7 +84,8 @@ def approach_velocity_scaling_factor(
     """1 far from the path end; distance-to-end / scaling distance within it."""
     if len(path_in_robot) == 0:
         return 1.0
-    steps = np.diff(path_in_robot[:, :2], axis=0)
+    xy = path_in_robot[:, :2]
+    steps = xy[1:] - xy[:-1]  # np.diff(axis=0), without its wrapping
     remaining = float(np.hypot(steps[:, 0], steps[:, 1]).sum()) if len(steps) else 0.0
     if remaining >= approach_velocity_scaling_dist:
         return 1.0
@@ -172,7 +173,8 @@ def prune_path(path: FloatArray, robot: Pose2D, search_dist_m: float) -> tuple[F
     n = min(len(path), 128)
     while True:
         head = path[:n, :2]
-        steps = np.hypot(*np.diff(head, axis=0).T) if n > 1 else np.zeros(0)
+        d = head[1:] - head[:-1]  # np.diff(axis=0); empty for a single pose
+        steps = np.hypot(d[:, 0], d[:, 1])
         along = np.concatenate([[0.0], np.cumsum(steps)])
         if n == len(path) or along[-1] > search_dist_m:
             break

@@ -90,7 +90,8 @@ class PlanarEkf:
     @property
     def pose(self) -> Pose2D:
         """Estimated pose (x, y, yaw)."""
-        return Pose2D(float(self.x[0]), float(self.x[1]), float(self.x[2]))
+        x_m, y_m, yaw_rad = self.x[:3].tolist()
+        return Pose2D(x_m, y_m, yaw_rad)
 
     def pose_covariance(self) -> FloatArray:
         """3×3 covariance of (x, y, yaw)."""

@@ -297,16 +297,12 @@ class Localization:
 
     # ------------------------------------------------------------------ output
     def _odometry(self, flt: PlanarEkf, frame: str, now_s: float) -> Odometry:
-        x = flt.x
+        x_m, y_m, yaw_rad, vx, vy, wz, _ = flt.x.tolist()
         return Odometry(
             header=Header(now_s, frame),
             child_frame_id=self.config.base_link_frame,
-            pose=flt.pose,
-            twist=Twist(
-                linear_x_mps=float(x[StateIndex.VX]),
-                angular_z_radps=float(x[StateIndex.WZ]),
-                linear_y_mps=float(x[StateIndex.VY]),
-            ),
+            pose=Pose2D(x_m, y_m, yaw_rad),
+            twist=Twist(linear_x_mps=vx, angular_z_radps=wz, linear_y_mps=vy),
             pose_covariance=flt.pose_covariance(),
             twist_covariance=flt.twist_covariance(),
         )

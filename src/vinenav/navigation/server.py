@@ -125,6 +125,7 @@ class Navigator:
         self._latest_scan: LaserScan | None = None
         self._pending_cloud: PointCloud2 | None = None
         self._last_global_update_s = -math.inf
+        self._last_local_update_s = -math.inf
         bus.subscribe(self.config.local_costmap.obstacle_layer.topic, self._on_scan)
         bus.subscribe(self.config.local_costmap.point_cloud_layer.topic, self._on_cloud)
 
@@ -144,20 +145,24 @@ class Navigator:
 
     # -- costmaps ----------------------------------------------------------------------------
     def update_costmaps(self, now_s: float) -> None:
-        """Fold the scans received since the last update and the newest wall cloud in."""
+        """Fold the newest wall cloud in, and at each costmap's ``update_frequency_hz``
+        the scans received since its last update (Nav2's map update loop)."""
         core = self.core
         if self._pending_cloud is not None:
             core.update_cloud(self._pending_cloud)
             self._pending_cloud = None
         local = core.local_costmap
-        robot_local = core.robot_pose(local.frame)
-        scans, self._pending_scans = self._pending_scans, []
-        if robot_local is not None:
-            if local.config.rolling_window:
-                local.update_origin(robot_local.x_m, robot_local.y_m)
-            for scan in scans:
-                self._fold_scan(local, scan)
-            local.update_costs()
+        local_period = 1.0 / local.config.update_frequency_hz
+        if now_s - self._last_local_update_s >= local_period - 1e-9:
+            self._last_local_update_s = now_s
+            robot_local = core.robot_pose(local.frame)
+            scans, self._pending_scans = self._pending_scans, []
+            if robot_local is not None:
+                if local.config.rolling_window:
+                    local.update_origin(robot_local.x_m, robot_local.y_m)
+                for scan in scans:
+                    self._fold_scan(local, scan)
+                local.update_costs()
         period = 1.0 / core.global_costmap.config.update_frequency_hz
         if now_s - self._last_global_update_s >= period - 1e-9:
             self._last_global_update_s = now_s

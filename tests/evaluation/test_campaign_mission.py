@@ -120,8 +120,21 @@ def test_recorded_mission_bag_gives_the_run_metrics(
         "/plan": "nav_msgs/msg/Path",
         "/goals": "geometry_msgs/msg/PoseArray",
         "/navigation_mode": "std_msgs/msg/String",
+        "/bt/trace": "std_msgs/msg/String",
     }.items():
         assert topics.get(topic) == msgtype, topic
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/bt/trace"]
+        first = next(reader.messages(connections=conns))
+        tick = json.loads(reader.deserialize(first[2], first[0].msgtype).data)
+    assert tick["tick"] == 1
+    assert tick["changes"], "the first tick starts the tree: something must change"
+    statuses = {"INVALID", "RUNNING", "SUCCESS", "FAILURE"}
+    for path, before, after in tick["changes"]:
+        assert path
+        assert before in statuses
+        assert after in statuses
+        assert before != after
     assert topics["/ground_truth/odom"] == "nav_msgs/msg/Odometry"
     assert topics["/vinenav/run_info"] == "std_msgs/msg/String"
     metrics = json.loads((run_dir / "metrics.json").read_text())

@@ -20,7 +20,7 @@ topic                    ROS 2 type                           source
 ``/row_walls``           sensor_msgs/msg/PointCloud2          bus (x, y, z float32)
 ``/plan``                nav_msgs/msg/Path                    bus
 ``/goals``               geometry_msgs/msg/PoseArray          bus
-``/navigation_mode``     std_msgs/msg/String                  bus (``/bt/trace`` if published)
+``/navigation_mode``     std_msgs/msg/String                  bus (and ``/bt/trace``)
 ``/end_of_mission``      std_msgs/msg/Bool                    bus
 ``/tf``                  tf2_msgs/msg/TFMessage               TF buffer (incl. ``local``)
 ``/tf_static``           tf2_msgs/msg/TFMessage               TF buffer, transient local

@@ -15,12 +15,14 @@ robot. The wiring is :mod:`~vinenav.mission.stack`, the record's probe
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from vinenav.behaviors import END_OF_MISSION_TOPIC
 from vinenav.bt.node import Status
+from vinenav.bt.tree import TickRecord
 from vinenav.core.messages import Bool, String, Twist
 from vinenav.io.recorder import Recorder
 from vinenav.mission.probe import RunProbe
@@ -32,6 +34,17 @@ from vinenav.sim import DisturbanceWindow
 from vinenav.world import World
 
 MODE_TOPIC = "/navigation_mode"
+#: The main tree's tick trace (§2.2.3 introspection), one String per tick that changed.
+BT_TRACE_TOPIC = "/bt/trace"
+
+
+def trace_json(record: TickRecord) -> str:
+    """One tick of the trace as JSON: tick, sim time and ``[node path, from, to]`` changes.
+
+    Published on ``/bt/trace`` (std_msgs/String) so a bag shows what the tree did.
+    """
+    changes = [[c.node_path, c.previous.name, c.current.name] for c in record.changes]
+    return json.dumps({"tick": record.tick, "t_s": record.t_s, "changes": changes})
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,6 +111,9 @@ class _Mission:
         if self.ended_by is not None:
             return
         status = self.tree.tick()
+        trace = self.tree.trace
+        if trace and trace[-1].tick == self.tree.tick_count:
+            self.bus.publish(BT_TRACE_TOPIC, String(trace_json(trace[-1])))
         self.bus.publish(MODE_TOPIC, String("inrow" if self._inrow() else "endrow"))
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
         if status is Status.FAILURE and end is not None and end.data:

@@ -97,6 +97,8 @@ def test_cost_lookup_matches_cell_by_cell_indexing() -> None:
         assert cost == (cm.costs[iy, ix] if inside else NO_INFORMATION)
     grid = cm.cost_at_xy(xy[:, 0].reshape(20, 25), xy[:, 1].reshape(20, 25))
     np.testing.assert_array_equal(grid.ravel(), got)
+    points = [cm.cost_at_point(float(x), float(y)) for x, y in xy]
+    np.testing.assert_array_equal(points, got)
 
 
 def test_global_costmap_follows_a_sequence_of_wall_clouds() -> None:
@@ -109,6 +111,8 @@ def test_global_costmap_follows_a_sequence_of_wall_clouds() -> None:
     for _ in range(25):
         keep = rng.random(len(cloud)) < 0.7  # some points stay, some go, some come
         cloud = np.concatenate([cloud[keep], rng.uniform([0.0, -4.0], [12.0, 4.0], (20, 2))])
+        if rng.random() < 0.5:  # a cloud the next update never sees: replaced before it
+            layered.update_cloud(rng.uniform([0.0, -4.0], [12.0, 4.0], size=(40, 2)))
         layered.update_cloud(cloud)
         layered.update_costs()
         cm = layered.costmap

@@ -82,6 +82,14 @@ class Costmap2D:
         pts = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
         return self.cost_at_xy(pts[:, 0], pts[:, 1])
 
+    def cost_at_point(self, x_m: float, y_m: float) -> int:
+        """:meth:`cost_at` of one point, in Python floats (the same IEEE arithmetic)."""
+        ix = math.floor((x_m - self.origin_x_m) / self.resolution_m)
+        iy = math.floor((y_m - self.origin_y_m) / self.resolution_m)
+        if 0 <= ix < self.size_x and 0 <= iy < self.size_y:
+            return int(self.costs[iy, ix])
+        return NO_INFORMATION
+
     def cost_at_xy(self, x_m: FloatArray, y_m: FloatArray) -> NDArray[np.uint8]:
         """:meth:`cost_at` for coordinates given as two arrays of any (equal) shape."""
         nx, ny = self.size_x, self.size_y

@@ -7,7 +7,8 @@ follows the robot and is re-inflated whole at each update (120 × 120 cells by
 default) unless its lethal cells are those of the last inflation and the costs are
 still that inflation's (then they are already the result); the global costmap is
 fixed and re-inflates only the band around the cells whose lethal state changed
-since the last update.
+since the last update; it rasterises the wall cloud at its own updates, since each
+cloud replaces the previous one and only the newest can matter then.
 """
 
 from __future__ import annotations
@@ -67,6 +68,8 @@ class LayeredCostmap:
         self._inflated_costs = self.costmap.costs.copy()
         self._cloud_version = 0
         self._rasterised_for: tuple[int, float, float] | None = None
+        # Fixed grid: a cloud received since the last rasterisation.
+        self._cloud_pending = False
 
     @property
     def frame(self) -> str:
@@ -76,7 +79,14 @@ class LayeredCostmap:
     @property
     def lethal(self) -> NDArray[np.bool_]:
         """Cells marked by any obstacle source."""
+        self._flush_cloud()
         return self._lethal
+
+    def _flush_cloud(self) -> None:
+        """Fixed grid: rasterise the newest cloud if one arrived since the last time."""
+        if self._cloud_pending:
+            self._cloud_pending = False
+            self._rasterise_cloud()
 
     def _refresh_lethal(self, cells: IntArray | None = None) -> None:
         # lethal == obstacles | cloud holds everywhere outside ``cells``, so a whole-grid
@@ -147,7 +157,9 @@ class LayeredCostmap:
         self._cloud_xy = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
         self._cloud_version += 1
         if not self.config.rolling_window:
-            self._rasterise_cloud()
+            # Rasterised when the costs are next computed (or the lethal grid read):
+            # clouds replace each other, so the ones in between never matter.
+            self._cloud_pending = True
 
     def update_costs(self) -> None:
         """Recompute the master costs from the layers (InflationLayer last)."""
@@ -171,6 +183,7 @@ class LayeredCostmap:
             np.copyto(self._inflated_from, lethal)
             np.copyto(self._inflated_costs, cm.costs)
             return
+        self._flush_cloud()
         if not self._dirty:
             return
         bbox = bbox_of_cells(np.concatenate(self._dirty), cm.size_x)
@@ -200,6 +213,7 @@ class LayeredCostmap:
         self._cloud_xy = np.zeros((0, 2))
         self._cloud_cells = np.zeros(0, dtype=np.intp)
         self._cloud_version += 1
+        self._cloud_pending = False
         self._dirty.clear()
         self.costmap.costs[:] = 0
 

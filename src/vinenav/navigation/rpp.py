@@ -305,9 +305,7 @@ class RegulatedPurePursuit:
                 angle_to_carrot, speed.angular_z_radps, control_duration_s, cfg
             )
         else:
-            pose_cost = float(
-                costmap.cost_at(np.array([[robot_in_costmap.x_m, robot_in_costmap.y_m]]))[0]
-            )
+            pose_cost = float(costmap.cost_at_point(robot_in_costmap.x_m, robot_in_costmap.y_m))
             linear_vel = apply_constraints(curvature, pose_cost, local, inscribed_radius_m, cfg)
             angular_vel = linear_vel * curvature
         if cfg.use_collision_detection and is_collision_imminent(

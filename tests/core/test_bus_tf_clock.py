@@ -28,6 +28,16 @@ def test_bus_latest_subscribe_and_type_lock() -> None:
         bus.publish("/flag", String("x"))
 
 
+def test_bus_listeners_are_subscribers_or_taps() -> None:
+    bus = Bus()
+    assert not bus.has_listeners("/a")
+    bus.subscribe("/a", lambda _msg: None)
+    assert bus.has_listeners("/a")
+    assert not bus.has_listeners("/b")
+    bus.tap(lambda _topic, _msg: None)
+    assert bus.has_listeners("/b")
+
+
 def test_tf_lookup_between_any_two_frames() -> None:
     tf = TfBuffer()
     tf.set_transform("map", "odom", Pose2D(1.0, 0.0, 0.0), 0.0)

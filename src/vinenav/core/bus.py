@@ -61,6 +61,14 @@ class Bus:
         """Call ``callback(msg)`` on every future message of ``topic``."""
         self._subscribers.setdefault(topic, []).append(callback)
 
+    def has_listeners(self, topic: str) -> bool:
+        """True if a message on ``topic`` would reach anyone (a subscriber or a tap).
+
+        Like ``get_subscription_count()`` in ROS: lets a publisher skip building a
+        costly message that nobody would read.
+        """
+        return bool(self._taps) or bool(self._subscribers.get(topic))
+
     def tap(self, callback: Tap) -> None:
         """Call ``callback(topic, msg)`` on every message of every topic (recorders)."""
         self._taps.append(callback)

@@ -41,7 +41,8 @@ BT_TRACE_TOPIC = "/bt/trace"
 def trace_json(record: TickRecord) -> str:
     """One tick of the trace as JSON: tick, sim time and ``[node path, from, to]`` changes.
 
-    Published on ``/bt/trace`` (std_msgs/String) so a bag shows what the tree did.
+    Published on ``/bt/trace`` (std_msgs/String) so a bag shows what the tree did;
+    only when the topic has a listener (a recording run), since building it costs.
     """
     changes = [[c.node_path, c.previous.name, c.current.name] for c in record.changes]
     return json.dumps({"tick": record.tick, "t_s": record.t_s, "changes": changes})
@@ -112,7 +113,12 @@ class _Mission:
             return
         status = self.tree.tick()
         trace = self.tree.trace
-        if trace and trace[-1].tick == self.tree.tick_count:
+        # The JSON is built only for a listener (a recorder): nobody else reads it.
+        if (
+            trace
+            and trace[-1].tick == self.tree.tick_count
+            and self.bus.has_listeners(BT_TRACE_TOPIC)
+        ):
             self.bus.publish(BT_TRACE_TOPIC, String(trace_json(trace[-1])))
         self.bus.publish(MODE_TOPIC, String("inrow" if self._inrow() else "endrow"))
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)

@@ -18,6 +18,7 @@ folds each new scan into the local costmap and, at the global costmap's
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path as FsPath
@@ -81,8 +82,19 @@ class GoalHandle:
         self.goals = goals
         self.start_s = start_s
         self.status = GoalStatus.ACTIVE
-        self.feedback = NavigationFeedback(poses_remaining=len(goals))
+        self._feedback = NavigationFeedback(poses_remaining=len(goals))
+        # The server's last cycle, turned into feedback when read: most cycles'
+        # feedback is never looked at, and computing it walks the whole path.
+        self._feedback_of: Callable[[], NavigationFeedback] | None = None
         self.result: NavigationResult | None = None
+
+    @property
+    def feedback(self) -> NavigationFeedback:
+        """The feedback of the server's last cycle."""
+        if self._feedback_of is not None:
+            self._feedback = self._feedback_of()
+            self._feedback_of = None
+        return self._feedback
 
     @property
     def done(self) -> bool:
@@ -267,7 +279,7 @@ class Navigator:
         core = self.core
         core.observe_pose(now_s)
         status = tree.tick()
-        handle.feedback = self._feedback(handle, now_s)
+        handle._feedback_of = self._feedback(handle, now_s)
         if status is Status.SUCCESS:
             core.stop_robot()
             handle._finish(GoalStatus.SUCCEEDED, 0, "")
@@ -278,23 +290,31 @@ class Navigator:
             handle._finish(GoalStatus.ABORTED, code, message or "navigation failed")
             self._handle = None
 
-    def _feedback(self, handle: GoalHandle, now_s: float) -> NavigationFeedback:
+    def _feedback(self, handle: GoalHandle, now_s: float) -> Callable[[], NavigationFeedback]:
+        """This cycle's feedback, computed from what the cycle saw when it is read."""
         core = self.core
         goals = self.tree.blackboard.get("goals", []) if self.tree is not None else []
-        remaining = 0.0
+        n_goals = len(goals)
         path = core.current_path
         robot = core.robot_pose(self.global_frame)
-        if path is not None and robot is not None and len(path.poses):
-            xy = path.poses[:, :2]
-            nearest = int(np.argmin(np.hypot(xy[:, 0] - robot.x_m, xy[:, 1] - robot.y_m)))
-            rest = xy[nearest:]
-            remaining = float(np.hypot(*np.diff(rest, axis=0).T).sum()) if len(rest) > 1 else 0.0
         speed = abs(core.robot_speed().linear_x_mps)
-        eta = remaining / speed if speed > 0.01 else 0.0
-        return NavigationFeedback(
-            distance_remaining_m=remaining,
-            poses_remaining=len(goals),
-            number_of_recoveries=core.number_of_recoveries,
-            estimated_time_remaining_s=eta,
-            navigation_time_s=now_s - handle.start_s,
-        )
+        recoveries = core.number_of_recoveries
+        elapsed_s = now_s - handle.start_s
+
+        def feedback() -> NavigationFeedback:
+            remaining = 0.0
+            if path is not None and robot is not None and len(path.poses):
+                xy = path.poses[:, :2]
+                d = np.hypot(xy[:, 0] - robot.x_m, xy[:, 1] - robot.y_m)
+                rest = xy[int(np.argmin(d)) :]
+                if len(rest) > 1:
+                    remaining = float(np.hypot(*np.diff(rest, axis=0).T).sum())
+            return NavigationFeedback(
+                distance_remaining_m=remaining,
+                poses_remaining=n_goals,
+                number_of_recoveries=recoveries,
+                estimated_time_remaining_s=remaining / speed if speed > 0.01 else 0.0,
+                navigation_time_s=elapsed_s,
+            )
+
+        return feedback

@@ -108,3 +108,62 @@ def test_selection_slices_give_the_same_bits_as_the_products(
         assert out_a == out_b
         assert a.x.tobytes() == b.x.tobytes()
         assert a.P.tobytes() == b.P.tobytes()
+
+
+@pytest.mark.parametrize(
+    ("index", "plus_index", "wrap"),
+    [(StateIndex.WZ, None, False), (StateIndex.YAW, None, True), (StateIndex.WZ, 6, False)],
+)
+def test_update_component_gives_the_same_bits_as_update(
+    index: StateIndex, plus_index: int | None, wrap: bool
+) -> None:
+    """The node's 1-D measurements: a selection (or the biased gyro's wz + b_wz) and a variance."""
+    rng = np.random.default_rng(12)
+    H = np.zeros((1, STATE_SIZE))
+    H[0, index] = 1.0
+    if plus_index is not None:
+        H[0, plus_index] = 1.0
+    picks = slice(index, index + 1) if plus_index is None else None
+    for _ in range(50):
+        A = rng.normal(size=(STATE_SIZE, STATE_SIZE)) * 0.1
+        P = A @ A.T + 1e-4 * np.eye(STATE_SIZE)
+        x = rng.normal(size=STATE_SIZE)
+        z = float(H[0] @ x + rng.normal() * 0.3)
+        var = float(rng.uniform(1e-4, 1e-2))
+        a = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        b = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        a.P, b.P = P.copy(), P.copy()
+        out_a = a.update(
+            np.array([z]),
+            H,
+            np.array([[var]]),
+            angle_rows=(0,) if wrap else (),
+            threshold=3.0,
+            picks=picks,
+        )
+        accepted = b.update_component(
+            z, var, index, plus_index=plus_index, wrap=wrap, threshold=3.0
+        )
+        assert out_a.accepted == accepted
+        assert a.x.tobytes() == b.x.tobytes()
+        assert a.P.tobytes() == b.P.tobytes()
+
+
+def test_update_block_gives_the_same_bits_as_update() -> None:
+    """The node's wheel twist: (vx, vy, wz) with a diagonal noise."""
+    rng = np.random.default_rng(13)
+    H = selection(StateIndex.VX, StateIndex.VY, StateIndex.WZ)
+    for _ in range(50):
+        A = rng.normal(size=(STATE_SIZE, STATE_SIZE)) * 0.1
+        P = A @ A.T + 1e-4 * np.eye(STATE_SIZE)
+        x = rng.normal(size=STATE_SIZE)
+        z = H @ x + rng.normal(size=3) * 0.3
+        var = rng.uniform(1e-4, 1e-2, size=3)
+        a = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        b = PlanarEkf(np.full(STATE_SIZE, 1e-3), np.ones(STATE_SIZE), x)
+        a.P, b.P = P.copy(), P.copy()
+        out_a = a.update(z.copy(), H, np.diag(var), threshold=3.0, picks=slice(3, 6))
+        accepted = b.update_block(z.tolist(), var.tolist(), StateIndex.VX, threshold=3.0)
+        assert out_a.accepted == accepted
+        assert a.x.tobytes() == b.x.tobytes()
+        assert a.P.tobytes() == b.P.tobytes()

@@ -21,13 +21,20 @@ Mahalanobis distance yᵀ S⁻¹ y reaches threshold² is rejected, as robot_loc
 ``*_rejection_threshold`` (threshold in standard deviations). The innovation
 covariance S of the 1-, 2- and 3-D measurements is inverted in closed form
 (:func:`small_inverse`).
+
+The node's per-message measurements (wheel twist, gyro rate, IMU yaw) go through
+:meth:`PlanarEkf.update_block` and :meth:`PlanarEkf.update_component`: the same
+arithmetic as :meth:`PlanarEkf.update` with a selection ``H`` and a diagonal ``R``, in
+the same order, bit for bit, with the measurement and its noise as Python floats.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,6 +45,9 @@ from vinenav.localization.errors import LocalizationError
 FloatArray = NDArray[np.float64]
 
 STATE_SIZE = 7
+
+_TWO_PI = 2.0 * math.pi
+"""The period of :func:`wrap_angle`, which is inlined (same expression) in the hot paths."""
 
 
 class StateIndex(IntEnum):
@@ -85,6 +95,9 @@ class PlanarEkf:
         self.x = np.zeros(STATE_SIZE) if state is None else np.array(state, dtype=np.float64)
         self.P = np.diag(p0)
         self._F = np.eye(STATE_SIZE)
+        self._F_T = self._F.T  # a view: follows the in-place writes to F
+        self._dt_s = math.nan  # the dt that F[2, 5] and Q·dt were last computed for
+        self._q_dt = self._q * 0.0
 
     # ------------------------------------------------------------------ queries
     @property
@@ -115,19 +128,25 @@ class PlanarEkf:
         # Python floats: the same IEEE arithmetic as numpy scalars, without their cost.
         px, py, yaw, vx, vy, wz, _ = x.tolist()
         c, s = math.cos(yaw), math.sin(yaw)
-        x[0] = px + (vx * c - vy * s) * dt_s
-        x[1] = py + (vx * s + vy * c) * dt_s
-        x[2] = wrap_angle(yaw + wz * dt_s)
+        dx = (vx * c - vy * s) * dt_s
+        dy = (vx * s + vy * c) * dt_s
+        x[0] = px + dx
+        x[1] = py + dy
+        x[2] = (yaw + wz * dt_s + math.pi) % _TWO_PI - math.pi  # wrap_angle
         F = self._F
-        F[0, 2] = -(vx * s + vy * c) * dt_s
+        F[0, 2] = -dy  # = −(vx s + vy c) dt: rounding to nearest is sign-symmetric
         F[0, 3] = c * dt_s
         F[0, 4] = -s * dt_s
-        F[1, 2] = (vx * c - vy * s) * dt_s
+        F[1, 2] = dx
         F[1, 3] = s * dt_s
         F[1, 4] = c * dt_s
-        F[2, 5] = dt_s
-        P = F @ self.P @ F.T
-        P.flat[:: STATE_SIZE + 1] += self._q * dt_s
+        if dt_s != self._dt_s:  # F[2, 5] and Q·dt depend on dt only: kept when it repeats
+            F[2, 5] = dt_s
+            self._q_dt = self._q * dt_s
+            self._dt_s = dt_s
+        P = F @ self.P @ self._F_T
+        diagonal = P.reshape(-1)[:: STATE_SIZE + 1]  # a view of P's diagonal
+        diagonal += self._q_dt
         self.P = P
 
     # ------------------------------------------------------------------ update
@@ -173,13 +192,7 @@ class PlanarEkf:
         d = math.sqrt(max(d2, 0.0))
         if threshold is not None and d2 >= threshold * threshold:
             return UpdateOutcome(False, d)
-        K = HP.T @ S_inv  # P Hᵀ S⁻¹ (P symmetric)
-        x += HP.T @ S_inv_y
-        x[2] = wrap_angle(float(x[2]))
-        P = np.subtract(P, K @ HP)
-        P += P.T
-        P *= 0.5
-        self.P = P
+        self._correct(HP, S_inv, S_inv_y)
         return UpdateOutcome(True, d)
 
     def _update_scalar(
@@ -213,14 +226,105 @@ class PlanarEkf:
         d = math.sqrt(max(d2, 0.0))
         if threshold is not None and d2 >= threshold * threshold:
             return UpdateOutcome(False, d)
-        K = HP / s
-        x += K * y
-        x[2] = wrap_angle(float(x[2]))
-        P = np.subtract(P, K[:, None] * HP[None, :])  # np.outer, without its wrapping
+        self._correct_scalar(HP, s, y)
+        return UpdateOutcome(True, d)
+
+    def update_block(
+        self,
+        z: Sequence[float],
+        variances: Sequence[float],
+        first: int,
+        *,
+        threshold: float | None = None,
+    ) -> bool:
+        """Fuse a 3-D measurement ``z`` of the state components ``first .. first + 2``.
+
+        The noise is ``diag(variances)``. Bit for bit :meth:`update` with ``H`` the
+        :func:`selection` of those components, ``R = diag(variances)`` and ``picks``;
+        returns whether the measurement was accepted (Mahalanobis gate, ``threshold``).
+        """
+        x, P = self.x, self.P
+        i = first
+        xs = x.tolist()
+        z0, z1, z2 = z
+        y = np.array((z0 - xs[i], z1 - xs[i + 1], z2 - xs[i + 2]))
+        HP = P[i : i + 3]
+        (a, b, c), (d_, e, f), (g, h, k) = HP[:, i : i + 3].tolist()
+        r0, r1, r2 = variances
+        # S = H P Hᵀ + R as update()'s array sum: R's zero off-diagonals add 0.0 too.
+        inv = _inverse3(
+            a + r0, b + 0.0, c + 0.0, d_ + 0.0, e + r1, f + 0.0, g + 0.0, h + 0.0, k + r2
+        )
+        if inv is None:
+            return False
+        S_inv = np.array(inv)
+        S_inv_y = S_inv @ y
+        d2 = float(y @ S_inv_y)
+        if threshold is not None and d2 >= threshold * threshold:
+            return False
+        self._correct(HP, S_inv, S_inv_y)
+        return True
+
+    def update_component(
+        self,
+        z: float,
+        variance: float,
+        index: int,
+        *,
+        plus_index: int | None = None,
+        wrap: bool = False,
+        threshold: float | None = None,
+    ) -> bool:
+        """Fuse a 1-D measurement ``z`` of state component ``index`` (+ ``plus_index``).
+
+        ``plus_index`` measures the sum of two components (the biased gyro: wz + b_wz).
+        Bit for bit :meth:`update` with the matching ``H`` row, ``R = [[variance]]``,
+        ``angle_rows=(0,)`` when ``wrap`` (and ``picks`` for a single component); returns
+        whether the measurement was accepted (Mahalanobis gate, ``threshold``).
+        """
+        x, P = self.x, self.P
+        if plus_index is None:
+            y = z - x.item(index)
+            HP = P[index]
+            s = HP.item(index) + variance
+        else:
+            # update() reduces with dot products, which accumulate from +0.0 and here
+            # add exactly two terms times 1 (the others are ±0): for a finite state
+            # 0.0 + a + b is their exact result. H·P stays the same matrix product.
+            y = z - (0.0 + x.item(index) + x.item(plus_index))
+            HP = _sum_row(index, plus_index) @ P
+            s = (0.0 + HP.item(index) + HP.item(plus_index)) + variance
+        if wrap:
+            y = (y + math.pi) % _TWO_PI - math.pi  # wrap_angle
+        if s == 0.0 or not math.isfinite(s):
+            return False
+        if threshold is not None and y * y / s >= threshold * threshold:
+            return False
+        self._correct_scalar(HP, s, y)
+        return True
+
+    def _correct(self, HP: FloatArray, S_inv: FloatArray, S_inv_y: FloatArray) -> None:
+        """x += P Hᵀ S⁻¹ y, P ← P − K (H P) symmetrised, with K = P Hᵀ S⁻¹ (P symmetric)."""
+        HP_T = HP.T
+        K = HP_T @ S_inv
+        x = self.x
+        x += HP_T @ S_inv_y
+        x[2] = (x.item(2) + math.pi) % _TWO_PI - math.pi  # wrap_angle
+        P = np.subtract(self.P, K @ HP)
         P += P.T
         P *= 0.5
         self.P = P
-        return UpdateOutcome(True, d)
+
+    def _correct_scalar(self, HP: FloatArray, s: float, y: float) -> None:
+        """:meth:`_correct` of a 1-D measurement: K = P Hᵀ / s."""
+        K = HP / s
+        x = self.x
+        x += K * y
+        x[2] = (x.item(2) + math.pi) % _TWO_PI - math.pi  # wrap_angle
+        P = np.subtract(self.P, K[:, None] * HP[None, :])  # np.outer, without its wrapping
+        P += P.T
+        P *= 0.5
+        self.P = P
 
 
 def small_inverse(S: FloatArray) -> FloatArray | None:
@@ -248,19 +352,32 @@ def small_inverse(S: FloatArray) -> FloatArray | None:
         return inv2
     rows3: list[list[float]] = S.tolist()
     (a, b, c), (d_, e, f), (g, h, i) = rows3
+    inv = _inverse3(a, b, c, d_, e, f, g, h, i)
+    return None if inv is None else np.array(inv)
+
+
+def _inverse3(
+    a: float, b: float, c: float, d_: float, e: float, f: float, g: float, h: float, i: float
+) -> tuple[tuple[float, float, float], ...] | None:
+    """Rows of the inverse of [[a, b, c], [d_, e, f], [g, h, i]]: adjugate / determinant."""
     c00, c01, c02 = e * i - f * h, f * g - d_ * i, d_ * h - e * g
     det = a * c00 + b * c01 + c * c02
     if det == 0.0 or not math.isfinite(det):
         return None
-    adj = np.array(
-        [
-            [c00, c * h - b * i, b * f - c * e],
-            [c01, a * i - c * g, c * d_ - a * f],
-            [c02, b * g - a * h, a * e - b * d_],
-        ]
+    return (
+        (c00 / det, (c * h - b * i) / det, (b * f - c * e) / det),
+        (c01 / det, (a * i - c * g) / det, (c * d_ - a * f) / det),
+        (c02 / det, (b * g - a * h) / det, (a * e - b * d_) / det),
     )
-    inv3: FloatArray = adj / det
-    return inv3
+
+
+@cache
+def _sum_row(i: int, j: int) -> FloatArray:
+    """The ``H`` row that measures x[i] + x[j] (ones at ``i`` and ``j``); do not write to it."""
+    row = np.zeros(STATE_SIZE)
+    row[i] = 1.0
+    row[j] = 1.0
+    return row
 
 
 def selection(*indices: StateIndex) -> FloatArray:

@@ -32,29 +32,17 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, Imu, NavSatFix, Odometry, Twist
 from vinenav.core.tf import TfBuffer
 from vinenav.localization.config import LocalizationConfig
-from vinenav.localization.ekf import (
-    PlanarEkf,
-    StateIndex,
-    position_measurement,
-    selection,
-)
+from vinenav.localization.ekf import PlanarEkf, StateIndex, position_measurement
 from vinenav.localization.errors import LocalizationError
 from vinenav.localization.gnss import fix_to_map, has_fix, horizontal_covariance_m2
 
-_H_TWIST = selection(StateIndex.VX, StateIndex.VY, StateIndex.WZ)
-_H_YAW = selection(StateIndex.YAW)
-_H_GYRO_RAW = selection(StateIndex.WZ)
-_H_GYRO_BIASED = _H_GYRO_RAW.copy()
-_H_GYRO_BIASED[0, StateIndex.GYRO_BIAS] = 1.0
-# The slices that the pure selections above pick (PlanarEkf.update's ``picks``).
-_PICK_TWIST = slice(StateIndex.VX, StateIndex.WZ + 1)
-_PICK_YAW = slice(StateIndex.YAW, StateIndex.YAW + 1)
-_PICK_GYRO = slice(StateIndex.WZ, StateIndex.WZ + 1)
+# State indices as plain ints (the measurements index the state with them per message).
+_VX = int(StateIndex.VX)
+_YAW = int(StateIndex.YAW)
+_WZ = int(StateIndex.WZ)
+_GYRO_BIAS = int(StateIndex.GYRO_BIAS)
 
 Measurement = Odometry | Imu | NavSatFix
-
-_TWIST_COUNT = {"odom": "odom/odom_twist", "map": "map/odom_twist"}
-_RATE_COUNT = {"odom": "odom/imu_rate", "map": "map/imu_rate"}
 
 
 @dataclass(slots=True)
@@ -72,11 +60,17 @@ class FusionCounts:
 
 
 class _TimedFilter:
-    """A :class:`PlanarEkf` with its own filter time."""
+    """A :class:`PlanarEkf` with its own filter time, and its measurement settings."""
 
-    def __init__(self, ekf: PlanarEkf, t_s: float) -> None:
+    def __init__(self, ekf: PlanarEkf, t_s: float, name: str, *, estimate_gyro_bias: bool) -> None:
         self.ekf = ekf
         self.t_s = t_s
+        self.twist_count = f"{name}/odom_twist"
+        """Key of the wheel-twist outcomes in :class:`FusionCounts`."""
+        self.rate_count = f"{name}/imu_rate"
+        """Key of the gyro-rate outcomes in :class:`FusionCounts`."""
+        self.rate_plus_index = _GYRO_BIAS if estimate_gyro_bias else None
+        """The gyro measures wz + b_wz when the filter estimates the bias, else wz."""
 
     def predict_to(self, t_s: float) -> None:
         if t_s > self.t_s:
@@ -108,9 +102,21 @@ class Localization:
         self.counts = FusionCounts()
         cfg = self.config
         self.odom = _TimedFilter(
-            PlanarEkf(cfg.process_noise.diagonal(), cfg.initial_sigma.variances()), clock.now_s
+            PlanarEkf(cfg.process_noise.diagonal(), cfg.initial_sigma.variances()),
+            clock.now_s,
+            "odom",
+            estimate_gyro_bias=cfg.odom_estimate_gyro_bias,
         )
         self.map: _TimedFilter | None = None
+        sensors = cfg.sensors
+        # Per-config constants of the measurement noise (the config is frozen).
+        self._twist_floor_var = (
+            sensors.odom_vx_std_mps**2,
+            sensors.odom_vy_std_mps**2,
+            sensors.odom_wz_std_radps**2,
+        )
+        self._imu_rate_var = sensors.imu_rate_std_radps**2
+        self._imu_yaw_var = sensors.imu_yaw_std_rad**2
         self._queue: list[tuple[float, int, Measurement]] = []
         self._seq = 0
         self._last_imu: Imu | None = None
@@ -142,7 +148,8 @@ class Localization:
     # ------------------------------------------------------------------ the step
     def step(self, now_s: float) -> None:
         """Fuse the queued measurements in stamp order, predict to now, publish."""
-        queue, self._queue = sorted(self._queue, key=lambda e: (e[0], e[1])), []
+        queue, self._queue = self._queue, []
+        queue.sort()  # by (stamp, seq): seq is unique, so the messages are never compared
         for stamp_s, _seq, msg in queue:
             if isinstance(msg, Odometry):
                 self._fuse_twist(msg, stamp_s)
@@ -155,80 +162,60 @@ class Localization:
             self.map.predict_to(now_s)
         self._publish(now_s)
 
-    def _filters(self) -> list[tuple[str, _TimedFilter]]:
-        out = [("odom", self.odom)]
-        if self.map is not None:
-            out.append(("map", self.map))
-        return out
+    def _filters(self) -> tuple[_TimedFilter, ...]:
+        return (self.odom,) if self.map is None else (self.odom, self.map)
 
     def _fuse_twist(self, msg: Odometry, stamp_s: float) -> None:
         sensors = self.config.sensors
         twist = msg.twist
         wz = twist.angular_z_radps
-        var = [
-            sensors.odom_vx_std_mps**2,
-            sensors.odom_vy_std_mps**2,
-            sensors.odom_wz_std_radps**2 + (sensors.odom_wz_scale_std * wz) ** 2,
-        ]
+        var_vx, var_vy, var_wz = self._twist_floor_var
+        var_wz += (sensors.odom_wz_scale_std * wz) ** 2
         if sensors.use_message_covariance:
             # The configured wheel noise is a floor: encoders cannot see their own slip.
-            msg_vars: list[float] = (
+            msg_vx, msg_vy, msg_wz = (
                 np.asarray(msg.twist_covariance, dtype=np.float64).diagonal()[:3].tolist()
             )
-            for i, msg_var in enumerate(msg_vars):
-                var[i] = max(var[i], msg_var if math.isfinite(msg_var) else 0.0)
-        z = np.array([twist.linear_x_mps, twist.linear_y_mps, wz])
-        R = np.zeros((3, 3))
-        R.flat[::4] = var
-        for name, flt in self._filters():
+            var_vx = max(var_vx, msg_vx if math.isfinite(msg_vx) else 0.0)
+            var_vy = max(var_vy, msg_vy if math.isfinite(msg_vy) else 0.0)
+            var_wz = max(var_wz, msg_wz if math.isfinite(msg_wz) else 0.0)
+        z = (twist.linear_x_mps, twist.linear_y_mps, wz)
+        var = (var_vx, var_vy, var_wz)
+        threshold = self.config.odom_twist_rejection_threshold
+        count = self.counts.count
+        for flt in self._filters():
             flt.predict_to(stamp_s)
-            out = flt.ekf.update(
-                z.copy(),
-                _H_TWIST,
-                R,
-                threshold=self.config.odom_twist_rejection_threshold,
-                picks=_PICK_TWIST,
-            )
-            self.counts.count(_TWIST_COUNT[name], out.accepted)
+            accepted = flt.ekf.update_block(z, var, _VX, threshold=threshold)
+            count(flt.twist_count, accepted)
 
     def _fuse_imu(self, msg: Imu, stamp_s: float) -> None:
         sensors = self.config.sensors
         self._last_imu = msg
-        rate_var = sensors.imu_rate_std_radps**2
-        yaw_var = sensors.imu_yaw_std_rad**2
+        rate_var = self._imu_rate_var
+        yaw_var = self._imu_yaw_var
         if sensors.use_message_covariance:
             if msg.angular_velocity_variance_radps2 > 0.0:
                 rate_var = msg.angular_velocity_variance_radps2
             if msg.orientation_variance_rad2 > 0.0:
                 yaw_var = msg.orientation_variance_rad2
-        z_rate = np.array([msg.angular_velocity_z_radps])
-        R_rate = np.array([[rate_var]])
-        for name, flt in self._filters():
+        rate = msg.angular_velocity_z_radps
+        threshold = self.config.imu_rate_rejection_threshold
+        count = self.counts.count
+        for flt in self._filters():
             flt.predict_to(stamp_s)
-            with_bias = (
-                self.config.map_estimate_gyro_bias
-                if name == "map"
-                else self.config.odom_estimate_gyro_bias
+            accepted = flt.ekf.update_component(
+                rate, rate_var, _WZ, plus_index=flt.rate_plus_index, threshold=threshold
             )
-            H = _H_GYRO_BIASED if with_bias else _H_GYRO_RAW
-            out = flt.ekf.update(
-                z_rate.copy(),
-                H,
-                R_rate,
-                threshold=self.config.imu_rate_rejection_threshold,
-                picks=None if with_bias else _PICK_GYRO,
-            )
-            self.counts.count(_RATE_COUNT[name], out.accepted)
+            count(flt.rate_count, accepted)
         if self.map is not None and self.config.fuse_imu_yaw_in_map:
-            out = self.map.ekf.update(
-                np.array([msg.orientation_yaw_rad]),
-                _H_YAW,
-                np.array([[yaw_var]]),
-                angle_rows=(0,),
+            accepted = self.map.ekf.update_component(
+                msg.orientation_yaw_rad,
+                yaw_var,
+                _YAW,
+                wrap=True,
                 threshold=self.config.imu_yaw_rejection_threshold,
-                picks=_PICK_YAW,
             )
-            self.counts.count("map/imu_yaw", out.accepted)
+            count("map/imu_yaw", accepted)
 
     def _antenna_offset(self) -> tuple[float, float]:
         cfg = self.config
@@ -292,28 +279,31 @@ class Localization:
             state,
         )
         ekf.P[3:, 3:] = self.odom.ekf.P[3:, 3:]
-        self.map = _TimedFilter(ekf, stamp_s)
+        self.map = _TimedFilter(ekf, stamp_s, "map", estimate_gyro_bias=cfg.map_estimate_gyro_bias)
         self.counts.count("map/gnss_init", True)
 
     # ------------------------------------------------------------------ output
-    def _odometry(self, flt: PlanarEkf, frame: str, now_s: float) -> Odometry:
+    def _odometry(self, flt: PlanarEkf, frame: str, now_s: float) -> tuple[Pose2D, Odometry]:
+        """The filter's pose and its Odometry message."""
         x_m, y_m, yaw_rad, vx, vy, wz, _ = flt.x.tolist()
-        return Odometry(
+        pose = Pose2D(x_m, y_m, yaw_rad)
+        P = flt.P.copy()  # one copy; the message holds views of its two blocks
+        return pose, Odometry(
             header=Header(now_s, frame),
             child_frame_id=self.config.base_link_frame,
-            pose=Pose2D(x_m, y_m, yaw_rad),
+            pose=pose,
             twist=Twist(linear_x_mps=vx, angular_z_radps=wz, linear_y_mps=vy),
-            pose_covariance=flt.pose_covariance(),
-            twist_covariance=flt.twist_covariance(),
+            pose_covariance=P[:3, :3],
+            twist_covariance=P[3:6, 3:6],
         )
 
     def _publish(self, now_s: float) -> None:
         cfg = self.config
-        odom_pose = self.odom.ekf.pose
+        odom_pose, odom_msg = self._odometry(self.odom.ekf, cfg.odom_frame, now_s)
         self.tf.set_transform(cfg.odom_frame, cfg.base_link_frame, odom_pose, now_s)
-        self.bus.publish("/odometry/filtered", self._odometry(self.odom.ekf, cfg.odom_frame, now_s))
+        self.bus.publish("/odometry/filtered", odom_msg)
         if self.map is None:
             return
-        map_pose = self.map.ekf.pose
+        map_pose, map_msg = self._odometry(self.map.ekf, cfg.map_frame, now_s)
         self.tf.set_transform(cfg.map_frame, cfg.odom_frame, map_pose @ odom_pose.inverse(), now_s)
-        self.bus.publish("/odometry/global", self._odometry(self.map.ekf, cfg.map_frame, now_s))
+        self.bus.publish("/odometry/global", map_msg)

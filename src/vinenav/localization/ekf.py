@@ -311,7 +311,7 @@ class PlanarEkf:
         x += HP_T @ S_inv_y
         x[2] = (x.item(2) + math.pi) % _TWO_PI - math.pi  # wrap_angle
         P = np.subtract(self.P, K @ HP)
-        P += P.T
+        P = P + P.T  # the same sums as P += P.T, without its copy of the overlapping P.T
         P *= 0.5
         self.P = P
 
@@ -321,8 +321,8 @@ class PlanarEkf:
         x = self.x
         x += K * y
         x[2] = (x.item(2) + math.pi) % _TWO_PI - math.pi  # wrap_angle
-        P = np.subtract(self.P, K[:, None] * HP[None, :])  # np.outer, without its wrapping
-        P += P.T
+        P = np.subtract(self.P, np.multiply(K[:, None], HP))  # np.outer, without its wrapping
+        P = P + P.T  # the same sums as P += P.T, without its copy of the overlapping P.T
         P *= 0.5
         self.P = P
 

@@ -44,10 +44,13 @@ def horizontal_covariance_m2(fix: NavSatFix) -> np.ndarray | None:
     """East/north 2×2 covariance (m²), or None when the fix reports none."""
     if fix.position_covariance_type == CovarianceType.UNKNOWN:
         return None
-    cov = np.asarray(fix.position_covariance, dtype=np.float64)[:2, :2]
-    if not np.all(np.isfinite(cov)) or cov[0, 0] <= 0.0 or cov[1, 1] <= 0.0:
+    rows: list[list[float]] = np.asarray(fix.position_covariance, dtype=np.float64)[:2, :2].tolist()
+    (a, b), (c, d) = rows
+    finite = math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)
+    if not finite or a <= 0.0 or d <= 0.0:
         return None
-    return 0.5 * (cov + cov.T)
+    # 0.5 (cov + covᵀ), element by element in Python floats (the same IEEE operations).
+    return np.array([[0.5 * (a + a), 0.5 * (b + c)], [0.5 * (c + b), 0.5 * (d + d)]])
 
 
 def horizontal_sigma_m(fix: NavSatFix) -> float:

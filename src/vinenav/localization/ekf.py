@@ -259,8 +259,8 @@ class PlanarEkf:
             return False
         S_inv = np.array(inv)
         S_inv_y = S_inv @ y
-        d2 = float(y @ S_inv_y)
-        if threshold is not None and d2 >= threshold * threshold:
+        # Without a gate the Mahalanobis distance is not needed (update() reports it).
+        if threshold is not None and float(y @ S_inv_y) >= threshold * threshold:
             return False
         self._correct(HP, S_inv, S_inv_y)
         return True

@@ -33,6 +33,27 @@ def main() -> None:
         "≤ 50 µs",
     )
 
+    def predict_twist_block() -> None:
+        ekf.predict(0.02)
+        ekf.update_block((0.5, 0.0, 0.01), (4e-4, 1e-4, 1.6e-3), StateIndex.VX)
+
+    report(
+        "localization: EKF predict + twist update_block (3-D)",
+        median_s(predict_twist_block, repeat=2000) * 1e6,
+        "µs",
+        "≤ 50 µs",
+    )
+
+    def gyro_biased_component() -> None:
+        ekf.update_component(0.01, 1e-6, StateIndex.WZ, plus_index=StateIndex.GYRO_BIAS)
+
+    report(
+        "localization: EKF gyro+bias update_component (1-D)",
+        median_s(gyro_biased_component, repeat=2000) * 1e6,
+        "µs",
+        "≤ 50 µs",
+    )
+
     H_gyro = selection(StateIndex.WZ)
     R_gyro = np.array([[1e-6]])
 

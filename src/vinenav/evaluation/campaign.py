@@ -485,7 +485,6 @@ def _pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
     except BaseException:
         # Ctrl-C or an error in the parent: stop now. Runs in flight are abandoned
         # (their directories hold no metrics.json and are redone on resume).
-        pool.shutdown(wait=False, cancel_futures=True)
         _terminate_workers(pool)
         raise
     else:
@@ -493,11 +492,20 @@ def _pool(jobs: int) -> Iterator[ProcessPoolExecutor]:
 
 
 def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """Kill the workers, then release the pool without waiting for their runs.
+
+    A worker that gets Ctrl-C reports it and takes the next queued run, and
+    ``shutdown`` lets each worker finish its current run (and forgets the
+    processes), so the workers are terminated first.
+    """
     terminate = getattr(pool, "terminate_workers", None)  # Python ≥ 3.14
     if terminate is not None:
         terminate()
         return
-    processes = getattr(pool, "_processes", None) or {}  # earlier: the pool's own table
-    for process in list(processes.values()):
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # the pool's own table
+    for process in processes:
         if process.is_alive():
             process.terminate()
+    for process in processes:
+        process.join(timeout=5.0)
+    pool.shutdown(wait=False, cancel_futures=True)

@@ -70,16 +70,23 @@ def in_box(points: FloatArray, box: BoxFilterConfig, z_m: float = 0.0) -> BoolAr
     Bounds at ±``FAR_M`` (the configs' "unbounded") are not compared: no valid return
     lies that far.
     """
-    inside = np.ones(len(points), dtype=bool)
-    if not box.min_z < z_m < box.max_z:
-        inside[:] = False
-        return inside
     with np.errstate(invalid="ignore"):
-        for col, lo, hi in ((0, box.min_x, box.max_x), (1, box.min_y, box.max_y)):
-            if lo > -FAR_M:
-                inside &= points[:, col] > lo
-            if hi < FAR_M:
-                inside &= points[:, col] < hi
+        inside = _inside_xy(points[:, 0], points[:, 1], box, z_m)
+    if isinstance(inside, bool):
+        return np.full(len(points), inside)
+    return inside
+
+
+def _inside_xy(x: FloatArray, y: FloatArray, box: BoxFilterConfig, z_m: float) -> BoolArray | bool:
+    """:func:`in_box` on coordinate arrays; a bool when no bound of x or y is compared."""
+    if not box.min_z < z_m < box.max_z:
+        return False
+    inside: BoolArray | bool = True
+    for coord, lo, hi in ((x, box.min_x, box.max_x), (y, box.min_y, box.max_y)):
+        if lo > -FAR_M:
+            inside = coord > lo if inside is True else inside & (coord > lo)
+        if hi < FAR_M:
+            inside = coord < hi if inside is True else inside & (coord < hi)
     return inside
 
 
@@ -89,14 +96,32 @@ def removal_mask(points: FloatArray, valid: BoolArray, box: BoxFilterConfig) -> 
     return valid & (~inside if box.invert else inside)
 
 
+def chain_removes_xy(x: FloatArray, y: FloatArray, boxes: Sequence[BoxFilterConfig]) -> BoolArray:
+    """Points (all of valid beams, box frame) that some box of the chain sets to NaN.
+
+    A box sees only the beams the previous ones kept, but a beam it would remove and
+    that was removed before stays removed: the chain removes the union of the boxes'
+    removals, whatever their order.
+    """
+    removed: BoolArray | bool = False
+    for box in boxes:  # a handful of boxes, each vectorised over beams
+        inside = _inside_xy(x, y, box, 0.0)
+        removes = (not inside if isinstance(inside, bool) else ~inside) if box.invert else inside
+        if removes is True:
+            return np.ones(len(x), dtype=bool)
+        if removes is not False:
+            removed = removes if removed is False else removed | removes
+    if isinstance(removed, bool):
+        return np.zeros(len(x), dtype=bool)
+    return removed
+
+
 def chain_removal_mask(
     points_in_box: FloatArray, valid: BoolArray, boxes: Sequence[BoxFilterConfig]
 ) -> BoolArray:
     """Beams the chain sets to NaN, each box seeing only the beams the previous ones kept."""
-    removed = np.zeros(len(points_in_box), dtype=bool)
-    for box in boxes:  # a handful of boxes, each vectorised over beams
-        removed |= removal_mask(points_in_box, valid & ~removed, box)
-    return removed
+    with np.errstate(invalid="ignore"):
+        return valid & chain_removes_xy(points_in_box[:, 0], points_in_box[:, 1], boxes)
 
 
 def box_filter_chain(

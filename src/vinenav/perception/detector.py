@@ -22,7 +22,7 @@ import numpy as np
 
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, RowLine, RowLines
-from vinenav.perception.box_filter import beam_points, chain_removal_mask, valid_beams
+from vinenav.perception.box_filter import BoolArray, chain_removes_xy, valid_beams
 from vinenav.perception.config import PerceptionConfig
 from vinenav.perception.em import (
     CannotSeparate,
@@ -30,10 +30,10 @@ from vinenav.perception.em import (
     IntArray,
     Mixture,
     SeparationFailure,
-    em_two_gaussians,
+    em_two_gaussians_xy,
 )
-from vinenav.perception.line_fit import assign_sides, fit_line
-from vinenav.perception.projection import FloatArray
+from vinenav.perception.line_fit import assign_sides, fit_line_xy
+from vinenav.perception.projection import FloatArray, transform_xy
 
 
 class RowLineDetector:
@@ -42,9 +42,16 @@ class RowLineDetector:
     def __init__(self, config: PerceptionConfig | None = None) -> None:
         self.config = config or PerceptionConfig()
         self.last_em: EmResult | CannotSeparate | None = None
-        self.last_points: FloatArray | None = None
+        self._last_xy: tuple[FloatArray, FloatArray] | None = None
         self._trig_key: tuple[float, float, int] | None = None
         self._trig: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
+
+    @property
+    def last_points(self) -> FloatArray | None:
+        """(N, 2) points of the last scan in the navigation frame (after the box filters)."""
+        if self._last_xy is None:
+            return None
+        return np.column_stack(self._last_xy)
 
     def _beam_trig(self, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
         """cos/sin of the beam angles, recomputed only when the scan geometry changes."""
@@ -58,7 +65,7 @@ class RowLineDetector:
     def reset(self) -> None:
         """Forget the warm start (a new navigation frame makes it meaningless)."""
         self.last_em = None
-        self.last_points = None
+        self._last_xy = None
 
     def detect(
         self,
@@ -76,30 +83,37 @@ class RowLineDetector:
         """
         if T_box_laser is None:
             T_box_laser = robot_pose_in_nav.inverse().compose(T_nav_laser)
-        # box filter chain then projection, sharing one polar → Cartesian conversion
-        in_laser = beam_points(scan, Pose2D(), self._beam_trig(scan))
+        # box filter chain then projection, sharing one polar → Cartesian conversion of
+        # the valid beams only (the chain never keeps another beam); x and y stay
+        # separate contiguous arrays end to end
+        cos_b, sin_b = self._beam_trig(scan)
         valid = valid_beams(scan)
-        kept = valid & ~chain_removal_mask(
-            T_box_laser.transform_points(in_laser), valid, self.config.boxes
-        )
-        points = T_nav_laser.transform_points(in_laser[kept])
-        self.last_points = points
+        ranges = scan.ranges[valid]
+        lx = ranges * cos_b[valid]
+        ly = ranges * sin_b[valid]
+        kept = ~chain_removes_xy(*transform_xy(T_box_laser, lx, ly), self.config.boxes)
+        x, y = transform_xy(T_nav_laser, lx[kept], ly[kept])
+        self._last_xy = (x, y)
         header = Header(scan.header.stamp_s, frame_id)
-        lateral = lateral_offsets_m(points, robot_pose_in_nav)
-        result = self._cluster(points, lateral)
+        left = lateral_offsets_xy(x, y, robot_pose_in_nav) > 0.0
+        result = self._cluster(x, y, left)
         self.last_em = result
         if isinstance(result, CannotSeparate):
             return RowLines(header, None, None)
+        in_1 = result.labels == 1
         lines: list[RowLine] = []
-        for k in (0, 1):
-            line = fit_line(points[result.labels == k])
+        for members in (~in_1, in_1):
+            line = fit_line_xy(x[members], y[members])
             if line is not None:
                 lines.append(line)
-        left, right = assign_sides(lines, robot_pose_in_nav)
-        return RowLines(header, left, right)
+        left_line, right_line = assign_sides(lines, robot_pose_in_nav)
+        return RowLines(header, left_line, right_line)
 
-    def _cluster(self, points: FloatArray, lateral: FloatArray) -> EmResult | CannotSeparate:
-        """EM from the warm start, else the side split, else cold; first valid split wins."""
+    def _cluster(self, x: FloatArray, y: FloatArray, left: BoolArray) -> EmResult | CannotSeparate:
+        """EM from the warm start, else the side split, else cold; first valid split wins.
+
+        ``left``: which points lie on the robot's left.
+        """
         cfg = self.config
         warm = self.last_em if cfg.warm_start and isinstance(self.last_em, EmResult) else None
         starts = ("warm", "side", "cold") if warm is not None else ("side", "cold")
@@ -109,15 +123,15 @@ class RowLineDetector:
             if start == "warm":
                 init = warm
             elif start == "side":
-                init = side_split_init(points, lateral, cfg.em.reg_covar_m2)
+                init = _side_split_init(np.column_stack((x, y)), left, cfg.em.reg_covar_m2)
                 if init is None:
                     continue
-            outcome = em_two_gaussians(points, init, config=cfg.em)
+            outcome = em_two_gaussians_xy(x, y, init, config=cfg.em)
             if isinstance(outcome, CannotSeparate):
                 if outcome.reason in _HOPELESS:
                     return outcome
                 continue
-            if split_is_valid(outcome.labels, lateral, cfg.min_side_purity):
+            if _split_is_valid(outcome.labels == 1, left, cfg.min_side_purity):
                 return outcome
             outcome = CannotSeparate(
                 SeparationFailure.MIXED_SIDES, "clusters do not lie one on each side"
@@ -135,13 +149,21 @@ _HOPELESS = (
 
 def lateral_offsets_m(points: FloatArray, robot_pose: Pose2D) -> FloatArray:
     """Signed offset (m) of each point from the robot's heading line, + on its left."""
+    return lateral_offsets_xy(points[:, 0], points[:, 1], robot_pose)
+
+
+def lateral_offsets_xy(x: FloatArray, y: FloatArray, robot_pose: Pose2D) -> FloatArray:
+    """:func:`lateral_offsets_m` on coordinate arrays."""
     c, s = math.cos(robot_pose.yaw_rad), math.sin(robot_pose.yaw_rad)
-    return np.asarray(-s * (points[:, 0] - robot_pose.x_m) + c * (points[:, 1] - robot_pose.y_m))
+    return np.asarray(-s * (x - robot_pose.x_m) + c * (y - robot_pose.y_m))
 
 
 def side_split_init(points: FloatArray, lateral: FloatArray, reg_covar_m2: float) -> Mixture | None:
     """Mixture of the points left and right of the robot (None if a side has < 3 points)."""
-    left = lateral > 0.0
+    return _side_split_init(points, lateral > 0.0, reg_covar_m2)
+
+
+def _side_split_init(points: FloatArray, left: BoolArray, reg_covar_m2: float) -> Mixture | None:
     groups = (points[left], points[~left])
     if min(len(g) for g in groups) < 3:
         return None
@@ -164,6 +186,26 @@ def split_is_valid(labels: IntArray, lateral: FloatArray, min_purity: float) -> 
         if len(members) == 0:
             return False
         left_share = float(np.count_nonzero(members > 0.0)) / len(members)
+        if left_share >= min_purity:
+            sides.append(1)
+        elif left_share <= 1.0 - min_purity:
+            sides.append(-1)
+        else:
+            return False
+    return sides[0] != sides[1]
+
+
+def _split_is_valid(in_1: BoolArray, left: BoolArray, min_purity: float) -> bool:
+    """:func:`split_is_valid` for labels 0/1 given as ``labels == 1``, from counts."""
+    n = len(in_1)
+    n_1 = int(np.count_nonzero(in_1))
+    left_1 = int(np.count_nonzero(left & in_1))
+    left_0 = int(np.count_nonzero(left)) - left_1
+    sides = []
+    for members, on_left in ((n - n_1, left_0), (n_1, left_1)):
+        if members == 0:
+            return False
+        left_share = float(on_left) / members
         if left_share >= min_purity:
             sides.append(1)
         elif left_share <= 1.0 - min_purity:

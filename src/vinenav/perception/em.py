@@ -97,71 +97,134 @@ class EmResult:
     """Mean log-likelihood per point at the returned parameters."""
 
 
-def _e_step(x: FloatArray, y: FloatArray, params: FloatArray) -> tuple[FloatArray, float] | None:
-    """Responsibility of component 0 and the mean log-likelihood; None if degenerate.
+Rows = list[list[float]]
+"""Mixture parameters as Python floats, one row (w, μx, μy, a, b, c) per component."""
 
-    ``params`` rows: (w, μx, μy, a, b, c) for each component.
+
+class _Work:
+    """Scratch arrays of one EM run over N points, reused by every iteration.
+
+    ``dx``/``dy`` (2, N): the points minus each component's mean; ``logp`` (2, N):
+    log w_k + log N(x; μ_k, Σ_k); ``tmp`` (2, N), ``lse``, ``r0``, ``r1`` (N,).
     """
-    logp = []
-    rows: list[list[float]] = params.tolist()  # Python floats: cheaper scalar arithmetic
-    for k in range(2):  # two components, each vectorised over the points
-        w, mx, my, a, b, c = rows[k]
+
+    __slots__ = ("dx", "dy", "logp", "logp0", "logp1", "lse", "r0", "r1", "tmp")
+
+    def __init__(self, n: int) -> None:
+        buf = np.empty((11, n))
+        self.dx, self.dy, self.logp, self.tmp = buf[0:2], buf[2:4], buf[4:6], buf[6:8]
+        self.logp0, self.logp1 = buf[4], buf[5]
+        self.lse, self.r0, self.r1 = buf[8], buf[9], buf[10]
+
+
+def _logaddexp(l0: FloatArray, l1: FloatArray, out: FloatArray, scratch: FloatArray) -> None:
+    """``out = np.logaddexp(l0, l1)``, evaluated by ``np.logaddexp`` only where it can matter.
+
+    ``np.logaddexp`` is max + log1p(exp(−|l0 − l1|)) in libm, one element at a time. When
+    |l0 − l1| ≥ 60 the correction is below e⁻⁶⁰ ≈ 8.8e−27, less than half the spacing of
+    the doubles next to any max with |max| ≥ 1e−9 (≥ 5e−26): the sum rounds to max
+    exactly. Elsewhere (and for NaN or equal infinities) ``np.logaddexp`` itself runs.
+    """
+    np.subtract(l0, l1, out=scratch)
+    np.abs(scratch, out=scratch)
+    np.maximum(l0, l1, out=out)
+    if np.minimum.reduce(scratch) >= 60.0:  # False with a NaN
+        trivial = np.abs(out)
+        if np.minimum.reduce(trivial) >= 1e-9:
+            return  # the usual case: two walls far apart in every point's likelihood
+    trivial = scratch >= 60.0
+    trivial &= np.abs(out) >= 1e-9
+    exact = ~trivial
+    out[exact] = np.logaddexp(l0[exact], l1[exact])
+
+
+def _e_step(rows: Rows, work: _Work) -> tuple[FloatArray, float] | None:
+    """Responsibility of component 0 (``work.r0``) and the mean log-likelihood.
+
+    None if a component is degenerate. ``work.dx``/``work.dy`` hold the deltas to the
+    means of ``rows``.
+    """
+    coefs: list[float] = []  # (c·inv, −2b·inv, a·inv, log w − log 2π − ½ log det) × 2
+    for w, _, _, a, b, c in rows:
         det = a * c - b * b
         if not (det > _MIN_DET and w > 0.0 and math.isfinite(det)):
             return None
-        dx = x - mx
-        dy = y - my
         inv = -0.5 / det
-        maha = (c * inv) * (dx * dx) + (-2.0 * b * inv) * (dx * dy) + (a * inv) * (dy * dy)
-        maha += math.log(w) - _LOG_2PI - 0.5 * math.log(det)
-        logp.append(maha)
-    lse = np.logaddexp(logp[0], logp[1])
-    r0 = np.exp(logp[0] - lse)
-    return r0, float(lse.mean())
+        coefs += (c * inv, -2.0 * b * inv, a * inv, math.log(w) - _LOG_2PI - 0.5 * math.log(det))
+    # column k of coef_i is component k's coefficient i, broadcast over its row of points
+    column = np.array(coefs).reshape(2, 4, 1)
+    c_xx, c_xy, c_yy, c_0 = column[:, 0], column[:, 1], column[:, 2], column[:, 3]
+    # the module docstring's log p_k, both components per call and with the same
+    # operations in the same order: (c_xx·dx² + c_xy·dx·dy) + c_yy·dy², then + c_0
+    logp, tmp = work.logp, work.tmp
+    np.multiply(work.dx, work.dx, out=logp)
+    logp *= c_xx
+    np.multiply(work.dx, work.dy, out=tmp)
+    tmp *= c_xy
+    logp += tmp
+    np.multiply(work.dy, work.dy, out=tmp)
+    tmp *= c_yy
+    logp += tmp
+    logp += c_0
+    r0 = work.r0
+    _logaddexp(work.logp0, work.logp1, work.lse, r0)
+    np.subtract(work.logp0, work.lse, out=r0)
+    np.exp(r0, out=r0)
+    # float(sum) / n is what ndarray.mean computes, without its per-call overhead
+    return r0, float(np.add.reduce(work.lse)) / len(r0)
 
 
 def _m_step(
-    x: FloatArray, y: FloatArray, r0: FloatArray, cfg: EmConfig
-) -> FloatArray | CannotSeparate:
+    x: FloatArray, y: FloatArray, r0: FloatArray, cfg: EmConfig, work: _Work
+) -> Rows | CannotSeparate:
+    """New parameters; ``work.dx``/``work.dy`` get the deltas to their means."""
     n = len(x)
-    params = np.empty((2, 6))
-    for k, r in enumerate((r0, 1.0 - r0)):
-        nk = float(r.sum())
+    rows: Rows = []
+    r1 = np.subtract(1.0, r0, out=work.r1)
+    for k, r in enumerate((r0, r1)):
+        nk = float(np.add.reduce(r))
         if nk < cfg.min_component_points:
             return CannotSeparate(
                 SeparationFailure.COMPONENT_COLLAPSED, f"component {k} holds {nk:.1f} points"
             )
-        mx = float(r @ x) / nk
-        my = float(r @ y) / nk
-        dx = x - mx
-        dy = y - my
-        rdx = r * dx
-        a = float(rdx @ dx) / nk + cfg.reg_covar_m2
-        b = float(rdx @ dy) / nk
-        c = float((r * dy) @ dy) / nk + cfg.reg_covar_m2
-        params[k] = (nk / n, mx, my, a, b, c)
-    return params
+        # ndarray.dot: the same BLAS ddot as @, with less call overhead
+        mx = float(r.dot(x)) / nk
+        my = float(r.dot(y)) / nk
+        dx = np.subtract(x, mx, out=work.dx[k])
+        dy = np.subtract(y, my, out=work.dy[k])
+        rd = np.multiply(r, dx, out=work.lse)
+        a = float(rd.dot(dx)) / nk + cfg.reg_covar_m2
+        b = float(rd.dot(dy)) / nk
+        np.multiply(r, dy, out=rd)
+        c = float(rd.dot(dy)) / nk + cfg.reg_covar_m2
+        rows.append([nk / n, mx, my, a, b, c])
+    return rows
 
 
-def _pack(mixture: MixtureParams) -> FloatArray | None:
+def _pack(mixture: MixtureParams) -> Rows | None:
     means = np.asarray(mixture.means, dtype=np.float64)
     covs = np.asarray(mixture.covariances, dtype=np.float64)
     weights = np.asarray(mixture.weights, dtype=np.float64)
     if means.shape != (2, 2) or covs.shape != (2, 2, 2) or weights.shape != (2,):
         return None
-    params = np.column_stack(
-        [weights, means[:, 0], means[:, 1], covs[:, 0, 0], covs[:, 0, 1], covs[:, 1, 1]]
-    )
-    if not np.all(np.isfinite(params)) or np.any(weights <= 0.0):
+    m: Rows = means.tolist()
+    cv: list[Rows] = covs.tolist()
+    w: list[float] = weights.tolist()
+    rows = [[w[k], m[k][0], m[k][1], cv[k][0][0], cv[k][0][1], cv[k][1][1]] for k in (0, 1)]
+    if not all(math.isfinite(v) for row in rows for v in row) or min(w) <= 0.0:
         return None
-    params[:, 0] /= weights.sum()
-    return params
+    total = w[0] + w[1]  # what weights.sum() gives for two elements
+    for row in rows:
+        row[0] /= total
+    return rows
 
 
-def _cold_start(x: FloatArray, y: FloatArray, cfg: EmConfig) -> FloatArray | CannotSeparate:
-    """Split at the mean along the principal axis whose split explains more variance."""
-    dx = x - x.mean()
-    dy = y - y.mean()
+def _cold_start(dx: FloatArray, dy: FloatArray) -> FloatArray | None:
+    """Responsibility of component 0 splitting at the mean along the principal axis whose
+    split explains more variance; None if no axis splits the points.
+
+    ``dx``, ``dy``: the points minus their mean.
+    """
     a, b, c = float(dx @ dx), float(dx @ dy), float(dy @ dy)
     theta = 0.5 * math.atan2(2.0 * b, a - c)
     best_r0: FloatArray | None = None
@@ -180,17 +243,27 @@ def _cold_start(x: FloatArray, y: FloatArray, cfg: EmConfig) -> FloatArray | Can
         if share > best_share:
             best_share = share
             best_r0 = (~side).astype(np.float64)
-    if best_r0 is None:
-        return CannotSeparate(SeparationFailure.COLLINEAR, "no axis splits the points")
-    return _m_step(x, y, best_r0, cfg)
+    return best_r0
 
 
 def _run(
-    x: FloatArray, y: FloatArray, params: FloatArray, cfg: EmConfig
+    x: FloatArray, y: FloatArray, start: Rows | FloatArray, cfg: EmConfig
 ) -> EmResult | CannotSeparate:
+    """EM from parameters (warm start) or from responsibilities (cold start: M-step first)."""
+    work = _Work(len(x))
+    if isinstance(start, np.ndarray):
+        step = _m_step(x, y, start, cfg, work)
+        if isinstance(step, CannotSeparate):
+            return step
+        rows = step
+    else:
+        rows = start
+        for k, row in enumerate(rows):
+            np.subtract(x, row[1], out=work.dx[k])
+            np.subtract(y, row[2], out=work.dy[k])
     previous = -math.inf
     for iteration in range(1, cfg.max_iterations + 1):
-        e = _e_step(x, y, params)
+        e = _e_step(rows, work)
         if e is None:
             return CannotSeparate(
                 SeparationFailure.DEGENERATE_COVARIANCE, f"singular component at {iteration}"
@@ -199,24 +272,20 @@ def _run(
         if not math.isfinite(ll):
             return CannotSeparate(SeparationFailure.DEGENERATE_COVARIANCE, "non-finite likelihood")
         if abs(ll - previous) < cfg.tolerance:
-            labels = (r0 < 0.5).astype(np.int64)
-            covs = np.empty((2, 2, 2))
-            covs[:, 0, 0] = params[:, 3]
-            covs[:, 0, 1] = covs[:, 1, 0] = params[:, 4]
-            covs[:, 1, 1] = params[:, 5]
+            (w0, mx0, my0, a0, b0, c0), (w1, mx1, my1, a1, b1, c1) = rows
             return EmResult(
-                labels=labels,
-                means=params[:, 1:3].copy(),
-                covariances=covs,
-                weights=params[:, 0].copy(),
+                labels=(r0 < 0.5).astype(np.int64),
+                means=np.array([[mx0, my0], [mx1, my1]]),
+                covariances=np.array([[[a0, b0], [b0, c0]], [[a1, b1], [b1, c1]]]),
+                weights=np.array([w0, w1]),
                 iterations=iteration,
                 log_likelihood=ll,
             )
         previous = ll
-        step = _m_step(x, y, r0, cfg)
+        step = _m_step(x, y, r0, cfg, work)
         if isinstance(step, CannotSeparate):
             return step
-        params = step
+        rows = step
     return CannotSeparate(
         SeparationFailure.NOT_CONVERGED, f"no convergence in {cfg.max_iterations} iterations"
     )
@@ -230,33 +299,43 @@ def em_two_gaussians(
     ``init`` (the previous scan's :class:`EmResult`, or a :class:`Mixture`) warm-starts
     the iterations; if it is unusable or leads nowhere, a cold start is tried.
     """
-    cfg = config or EmConfig()
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2:
         return CannotSeparate(SeparationFailure.BAD_SHAPE, f"expected (N, 2), got {pts.shape}")
-    if len(pts) < cfg.min_points:
-        return CannotSeparate(
-            SeparationFailure.TOO_FEW_POINTS, f"{len(pts)} points < {cfg.min_points}"
-        )
-    if not np.all(np.isfinite(pts)):
-        return CannotSeparate(SeparationFailure.NON_FINITE, "NaN or infinite coordinate")
     x = np.ascontiguousarray(pts[:, 0])
     y = np.ascontiguousarray(pts[:, 1])
+    return em_two_gaussians_xy(x, y, init, config=config)
+
+
+def em_two_gaussians_xy(
+    x: FloatArray,
+    y: FloatArray,
+    init: MixtureParams | None = None,
+    *,
+    config: EmConfig | None = None,
+) -> EmResult | CannotSeparate:
+    """:func:`em_two_gaussians` on the coordinates as two contiguous float64 arrays."""
+    cfg = config or EmConfig()
     n = len(x)
-    dx = x - x.mean()
-    dy = y - y.mean()
-    a, b, c = float(dx @ dx) / n, float(dx @ dy) / n, float(dy @ dy) / n
+    if n < cfg.min_points:
+        return CannotSeparate(SeparationFailure.TOO_FEW_POINTS, f"{n} points < {cfg.min_points}")
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        return CannotSeparate(SeparationFailure.NON_FINITE, "NaN or infinite coordinate")
+    # float(sum) / n is what ndarray.mean computes, without its per-call overhead
+    dx = x - float(x.sum()) / n
+    dy = y - float(y.sum()) / n
+    a, b, c = float(dx.dot(dx)) / n, float(dx.dot(dy)) / n, float(dy.dot(dy)) / n
     minor = 0.5 * (a + c) - math.hypot(0.5 * (a - c), b)
     if minor <= cfg.collinear_tolerance_m**2:
         spread_m = math.sqrt(max(minor, 0.0))
         return CannotSeparate(SeparationFailure.COLLINEAR, f"minor spread {spread_m:.2e} m")
     if init is not None:
-        packed = _pack(init)
-        if packed is not None:
-            warm = _run(x, y, packed, cfg)
+        rows = _pack(init)
+        if rows is not None:
+            warm = _run(x, y, rows, cfg)
             if isinstance(warm, EmResult):
                 return warm
-    cold = _cold_start(x, y, cfg)
-    if isinstance(cold, CannotSeparate):
-        return cold
+    cold = _cold_start(dx, dy)
+    if cold is None:
+        return CannotSeparate(SeparationFailure.COLLINEAR, "no axis splits the points")
     return _run(x, y, cold, cfg)

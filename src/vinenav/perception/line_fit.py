@@ -26,15 +26,22 @@ def fit_line(points: FloatArray) -> RowLine | None:
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         return None
-    x = pts[:, 0]
-    y = pts[:, 1]
-    mx = float(x.mean())
-    my = float(y.mean())
-    dx = x - mx
-    sxx = float(dx @ dx)
-    if sxx <= _MIN_X_VARIANCE_M2 * len(pts):
+    return fit_line_xy(pts[:, 0], pts[:, 1])
+
+
+def fit_line_xy(x: FloatArray, y: FloatArray) -> RowLine | None:
+    """:func:`fit_line` on finite coordinate arrays of equal length."""
+    n = len(x)
+    if n < 2:
         return None
-    m = float(dx @ (y - my)) / sxx
+    # float(sum) / n is what ndarray.mean computes, without its per-call overhead
+    mx = float(x.sum()) / n
+    my = float(y.sum()) / n
+    dx = x - mx
+    sxx = float(dx.dot(dx))
+    if sxx <= _MIN_X_VARIANCE_M2 * n:
+        return None
+    m = float(dx.dot(y - my)) / sxx
     return RowLine(m=m, q_m=my - m * mx, x_min_m=float(x.min()), x_max_m=float(x.max()))
 
 

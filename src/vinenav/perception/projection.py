@@ -7,6 +7,8 @@ TF lookup ``T_frame_laser`` is done by the caller.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -28,3 +30,9 @@ def points_to_cloud(points: FloatArray, z_m: float = 0.0) -> FloatArray:
     out[:, :2] = points
     out[:, 2] = z_m
     return out
+
+
+def transform_xy(pose: Pose2D, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:meth:`Pose2D.transform_points` on coordinate arrays: the same operations per point."""
+    c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+    return pose.x_m + c * x - s * y, pose.y_m + s * x + c * y

@@ -39,8 +39,12 @@ BoolArray = NDArray[np.bool_]
 def valid_beams(scan: LaserScan) -> BoolArray:
     """Beams laser_geometry projects: finite and range_min ≤ r < range_max."""
     r = scan.ranges
-    with np.errstate(invalid="ignore"):
-        return np.isfinite(r) & (r >= scan.range_min_m) & (r < scan.range_max_m)
+    lo, hi = scan.range_min_m, scan.range_max_m
+    valid = r >= lo  # comparisons are False for NaN (and raise no warning)
+    valid &= r < hi
+    if not (math.isfinite(lo) and math.isfinite(hi)):  # else finite bounds exclude ±inf
+        valid &= np.isfinite(r)
+    return valid
 
 
 def beam_points(

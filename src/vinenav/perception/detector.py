@@ -44,7 +44,7 @@ class RowLineDetector:
         self.last_em: EmResult | CannotSeparate | None = None
         self._last_xy: tuple[FloatArray, FloatArray] | None = None
         self._trig_key: tuple[float, float, int] | None = None
-        self._trig: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
+        self._trig: FloatArray = np.zeros((2, 0))
 
     @property
     def last_points(self) -> FloatArray | None:
@@ -53,12 +53,12 @@ class RowLineDetector:
             return None
         return np.column_stack(self._last_xy)
 
-    def _beam_trig(self, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
-        """cos/sin of the beam angles, recomputed only when the scan geometry changes."""
+    def _beam_trig(self, scan: LaserScan) -> FloatArray:
+        """(2, n_beams): cos and sin of the beam angles, recomputed when the geometry changes."""
         key = (scan.angle_min_rad, scan.angle_increment_rad, len(scan.ranges))
         if self._trig_key != key:
             angles = scan.angles_rad()
-            self._trig = (np.cos(angles), np.sin(angles))
+            self._trig = np.array([np.cos(angles), np.sin(angles)])
             self._trig_key = key
         return self._trig
 
@@ -86,13 +86,14 @@ class RowLineDetector:
         # box filter chain then projection, sharing one polar → Cartesian conversion of
         # the valid beams only (the chain never keeps another beam); x and y stay
         # separate contiguous arrays end to end
-        cos_b, sin_b = self._beam_trig(scan)
+        # (2, N) arrays of rows x, y; compress: the fastest selection of the kept columns
         valid = valid_beams(scan)
-        ranges = scan.ranges[valid]
-        lx = ranges * cos_b[valid]
-        ly = ranges * sin_b[valid]
-        kept = ~chain_removes_xy(*transform_xy(T_box_laser, lx, ly), self.config.boxes)
-        x, y = transform_xy(T_nav_laser, lx[kept], ly[kept])
+        laser = scan.ranges.compress(valid) * self._beam_trig(scan).compress(valid, axis=1)
+        in_box = transform_xy(T_box_laser, laser[0], laser[1])
+        kept = ~chain_removes_xy(in_box[0], in_box[1], self.config.boxes)
+        laser = laser.compress(kept, axis=1)
+        nav = transform_xy(T_nav_laser, laser[0], laser[1])
+        x, y = nav[0], nav[1]
         self._last_xy = (x, y)
         header = Header(scan.header.stamp_s, frame_id)
         left = lateral_offsets_xy(x, y, robot_pose_in_nav) > 0.0
@@ -103,7 +104,8 @@ class RowLineDetector:
         in_1 = result.labels == 1
         lines: list[RowLine] = []
         for members in (~in_1, in_1):
-            line = fit_line_xy(x[members], y[members])
+            cluster = nav.compress(members, axis=1)
+            line = fit_line_xy(cluster[0], cluster[1])
             if line is not None:
                 lines.append(line)
         left_line, right_line = assign_sides(lines, robot_pose_in_nav)

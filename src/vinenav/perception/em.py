@@ -108,12 +108,12 @@ class _Work:
     log w_k + log N(x; μ_k, Σ_k); ``tmp`` (2, N), ``lse``, ``r0``, ``r1`` (N,).
     """
 
-    __slots__ = ("dx", "dy", "logp", "logp0", "logp1", "lse", "r0", "r1", "tmp")
+    __slots__ = ("dx", "dy", "logp", "logp0", "logp1", "lse", "r0", "r1", "tmp", "tmp0", "tmp1")
 
     def __init__(self, n: int) -> None:
         buf = np.empty((11, n))
         self.dx, self.dy, self.logp, self.tmp = buf[0:2], buf[2:4], buf[4:6], buf[6:8]
-        self.logp0, self.logp1 = buf[4], buf[5]
+        self.logp0, self.logp1, self.tmp0, self.tmp1 = buf[4], buf[5], buf[6], buf[7]
         self.lse, self.r0, self.r1 = buf[8], buf[9], buf[10]
 
 
@@ -144,31 +144,35 @@ def _e_step(rows: Rows, work: _Work) -> tuple[FloatArray, float] | None:
     None if a component is degenerate. ``work.dx``/``work.dy`` hold the deltas to the
     means of ``rows``.
     """
-    coefs: list[float] = []  # (c·inv, −2b·inv, a·inv, log w − log 2π − ½ log det) × 2
+    coefs = []
     for w, _, _, a, b, c in rows:
         det = a * c - b * b
         if not (det > _MIN_DET and w > 0.0 and math.isfinite(det)):
             return None
         inv = -0.5 / det
-        coefs += (c * inv, -2.0 * b * inv, a * inv, math.log(w) - _LOG_2PI - 0.5 * math.log(det))
-    # column k of coef_i is component k's coefficient i, broadcast over its row of points
-    column = np.array(coefs).reshape(2, 4, 1)
-    c_xx, c_xy, c_yy, c_0 = column[:, 0], column[:, 1], column[:, 2], column[:, 3]
-    # the module docstring's log p_k, both components per call and with the same
-    # operations in the same order: (c_xx·dx² + c_xy·dx·dy) + c_yy·dy², then + c_0
-    logp, tmp = work.logp, work.tmp
-    np.multiply(work.dx, work.dx, out=logp)
-    logp *= c_xx
+        coefs.append(
+            (c * inv, -2.0 * b * inv, a * inv, math.log(w) - _LOG_2PI - 0.5 * math.log(det))
+        )
+    (xx0, xy0, yy0, const0), (xx1, xy1, yy1, const1) = coefs
+    # the module docstring's log p_k with the same operations in the same order,
+    # (xx·dx² + xy·dx·dy) + yy·dy², then + const; products of both components per call
+    logp0, logp1, tmp, tmp0, tmp1 = work.logp0, work.logp1, work.tmp, work.tmp0, work.tmp1
+    np.multiply(work.dx, work.dx, out=work.logp)
+    logp0 *= xx0
+    logp1 *= xx1
     np.multiply(work.dx, work.dy, out=tmp)
-    tmp *= c_xy
-    logp += tmp
+    tmp0 *= xy0
+    tmp1 *= xy1
+    work.logp += tmp
     np.multiply(work.dy, work.dy, out=tmp)
-    tmp *= c_yy
-    logp += tmp
-    logp += c_0
+    tmp0 *= yy0
+    tmp1 *= yy1
+    work.logp += tmp
+    logp0 += const0
+    logp1 += const1
     r0 = work.r0
-    _logaddexp(work.logp0, work.logp1, work.lse, r0)
-    np.subtract(work.logp0, work.lse, out=r0)
+    _logaddexp(logp0, logp1, work.lse, r0)
+    np.subtract(logp0, work.lse, out=r0)
     np.exp(r0, out=r0)
     # float(sum) / n is what ndarray.mean computes, without its per-call overhead
     return r0, float(np.add.reduce(work.lse)) / len(r0)

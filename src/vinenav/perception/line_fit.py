@@ -34,15 +34,17 @@ def fit_line_xy(x: FloatArray, y: FloatArray) -> RowLine | None:
     n = len(x)
     if n < 2:
         return None
-    # float(sum) / n is what ndarray.mean computes, without its per-call overhead
-    mx = float(x.sum()) / n
-    my = float(y.sum()) / n
+    # float(sum) / n is what ndarray.mean computes; the ufunc reductions are what
+    # ndarray.sum/min/max call, without their Python-level wrappers
+    mx = float(np.add.reduce(x)) / n
+    my = float(np.add.reduce(y)) / n
     dx = x - mx
     sxx = float(dx.dot(dx))
     if sxx <= _MIN_X_VARIANCE_M2 * n:
         return None
     m = float(dx.dot(y - my)) / sxx
-    return RowLine(m=m, q_m=my - m * mx, x_min_m=float(x.min()), x_max_m=float(x.max()))
+    x_min, x_max = float(np.minimum.reduce(x)), float(np.maximum.reduce(x))
+    return RowLine(m=m, q_m=my - m * mx, x_min_m=x_min, x_max_m=x_max)
 
 
 def signed_lateral_offset_m(line: RowLine, pose: Pose2D) -> float:

@@ -32,7 +32,15 @@ def points_to_cloud(points: FloatArray, z_m: float = 0.0) -> FloatArray:
     return out
 
 
-def transform_xy(pose: Pose2D, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """:meth:`Pose2D.transform_points` on coordinate arrays: the same operations per point."""
+def transform_xy(pose: Pose2D, x: FloatArray, y: FloatArray) -> FloatArray:
+    """(2, N) rows x, y of the points in the parent frame of ``pose``.
+
+    The operations of :meth:`Pose2D.transform_points`, point by point and in the same order.
+    """
     c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-    return pose.x_m + c * x - s * y, pose.y_m + s * x + c * y
+    out = np.empty((2, len(x)))
+    np.add(pose.x_m, c * x, out=out[0])
+    out[0] -= s * y
+    np.add(pose.y_m, s * x, out=out[1])
+    out[1] += c * y
+    return out

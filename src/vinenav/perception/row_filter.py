@@ -23,6 +23,7 @@ between its x_min and x_max (z = 0), the costmaps' artificial obstacle.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -46,9 +47,25 @@ def ema_weights(n: int, decay_lambda: float) -> FloatArray:
     return np.asarray(w / w.sum())
 
 
+@functools.lru_cache(maxsize=64)
+def _shared_ema_weights(n: int, decay_lambda: float) -> FloatArray:
+    """:func:`ema_weights`, computed once per (n, λ) and read-only (it is shared)."""
+    w = ema_weights(n, decay_lambda)
+    w.flags.writeable = False
+    return w
+
+
 def weighted_average(samples: FloatArray, decay_lambda: float) -> FloatArray:
     """Eq. 3.2 over the rows of ``samples`` (oldest first), column by column."""
-    return np.asarray(ema_weights(len(samples), decay_lambda) @ samples)
+    return np.asarray(_shared_ema_weights(len(samples), decay_lambda) @ samples)
+
+
+@functools.lru_cache(maxsize=8)
+def _unit_steps(n: int) -> FloatArray:
+    """n equidistant values from 0 to 1, computed once per n and read-only (it is shared)."""
+    t = np.linspace(0.0, 1.0, n)
+    t.flags.writeable = False
+    return t
 
 
 def line_heading_rad(line: RowLine) -> float:
@@ -77,8 +94,9 @@ class _Wall:
 
     def average(self) -> RowLine | None:
         if self._average is None and self.window:
-            m, q, x_min, x_max = weighted_average(np.array(self.window), self._cfg.decay_lambda)
-            self._average = RowLine(float(m), float(q), float(x_min), float(x_max))
+            samples = np.array(list(self.window))  # from a list: faster than from the deque
+            average = weighted_average(samples, self._cfg.decay_lambda)
+            self._average = RowLine(*average.tolist())
         return self._average
 
     def is_outlier(self, line: RowLine, pose: Pose2D) -> bool:
@@ -170,7 +188,7 @@ class RowLinesFilter:
         lines = [ln for ln in (self._left.average(), self._right.average()) if ln is not None]
         if n <= 0 or not lines:
             return np.zeros((0, 3))
-        t = np.linspace(0.0, 1.0, n)
+        t = _unit_steps(n)
         out = np.zeros((n * len(lines), 3))
         for k, ln in enumerate(lines):  # at most two lines, vectorised along each
             x = ln.x_min_m + t * (ln.x_max_m - ln.x_min_m)

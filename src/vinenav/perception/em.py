@@ -277,11 +277,13 @@ def _run(
             return CannotSeparate(SeparationFailure.DEGENERATE_COVARIANCE, "non-finite likelihood")
         if abs(ll - previous) < cfg.tolerance:
             (w0, mx0, my0, a0, b0, c0), (w1, mx1, my1, a1, b1, c1) = rows
+            # one array from a flat list (the fastest construction), viewed three ways
+            flat = np.array([mx0, my0, mx1, my1, a0, b0, b0, c0, a1, b1, b1, c1, w0, w1])
             return EmResult(
                 labels=(r0 < 0.5).astype(np.int64),
-                means=np.array([[mx0, my0], [mx1, my1]]),
-                covariances=np.array([[[a0, b0], [b0, c0]], [[a1, b1], [b1, c1]]]),
-                weights=np.array([w0, w1]),
+                means=flat[0:4].reshape(2, 2),
+                covariances=flat[4:12].reshape(2, 2, 2),
+                weights=flat[12:14],
                 iterations=iteration,
                 log_likelihood=ll,
             )
@@ -323,11 +325,12 @@ def em_two_gaussians_xy(
     n = len(x)
     if n < cfg.min_points:
         return CannotSeparate(SeparationFailure.TOO_FEW_POINTS, f"{n} points < {cfg.min_points}")
-    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+    # the logical_and reduction is what ndarray.all calls, without its Python-level wrapper
+    if not (np.logical_and.reduce(np.isfinite(x)) and np.logical_and.reduce(np.isfinite(y))):
         return CannotSeparate(SeparationFailure.NON_FINITE, "NaN or infinite coordinate")
     # float(sum) / n is what ndarray.mean computes, without its per-call overhead
-    dx = x - float(x.sum()) / n
-    dy = y - float(y.sum()) / n
+    dx = x - float(np.add.reduce(x)) / n
+    dy = y - float(np.add.reduce(y)) / n
     a, b, c = float(dx.dot(dx)) / n, float(dx.dot(dy)) / n, float(dy.dot(dy)) / n
     minor = 0.5 * (a + c) - math.hypot(0.5 * (a - c), b)
     if minor <= cfg.collinear_tolerance_m**2:

@@ -42,16 +42,16 @@ class RowLineDetector:
     def __init__(self, config: PerceptionConfig | None = None) -> None:
         self.config = config or PerceptionConfig()
         self.last_em: EmResult | CannotSeparate | None = None
-        self._last_xy: tuple[FloatArray, FloatArray] | None = None
+        self._last_nav: FloatArray | None = None
         self._trig_key: tuple[float, float, int] | None = None
         self._trig: FloatArray = np.zeros((2, 0))
 
     @property
     def last_points(self) -> FloatArray | None:
         """(N, 2) points of the last scan in the navigation frame (after the box filters)."""
-        if self._last_xy is None:
+        if self._last_nav is None:
             return None
-        return np.column_stack(self._last_xy)
+        return np.ascontiguousarray(self._last_nav.T)
 
     def _beam_trig(self, scan: LaserScan) -> FloatArray:
         """(2, n_beams): cos and sin of the beam angles, recomputed when the geometry changes."""
@@ -65,7 +65,7 @@ class RowLineDetector:
     def reset(self) -> None:
         """Forget the warm start (a new navigation frame makes it meaningless)."""
         self.last_em = None
-        self._last_xy = None
+        self._last_nav = None
 
     def detect(
         self,
@@ -83,18 +83,18 @@ class RowLineDetector:
         """
         if T_box_laser is None:
             T_box_laser = robot_pose_in_nav.inverse().compose(T_nav_laser)
-        # box filter chain then projection, sharing one polar → Cartesian conversion of
-        # the valid beams only (the chain never keeps another beam); x and y stay
-        # separate contiguous arrays end to end
-        # (2, N) arrays of rows x, y; compress: the fastest selection of the kept columns
+        # box filter chain then projection, sharing one polar → Cartesian conversion, on
+        # the valid beams only (the chain keeps no other): (2, N) arrays of x and y rows,
+        # columns picked with compress (faster than boolean indexing). r·cos, r·sin is
+        # what beam_points gives with the identity pose (it only adds zeros).
         valid = valid_beams(scan)
         laser = scan.ranges.compress(valid) * self._beam_trig(scan).compress(valid, axis=1)
         in_box = transform_xy(T_box_laser, laser[0], laser[1])
         kept = ~chain_removes_xy(in_box[0], in_box[1], self.config.boxes)
         laser = laser.compress(kept, axis=1)
         nav = transform_xy(T_nav_laser, laser[0], laser[1])
+        self._last_nav = nav
         x, y = nav[0], nav[1]
-        self._last_xy = (x, y)
         header = Header(scan.header.stamp_s, frame_id)
         left = lateral_offsets_xy(x, y, robot_pose_in_nav) > 0.0
         result = self._cluster(x, y, left)

@@ -104,8 +104,7 @@ class RowLineDetector:
         in_1 = result.labels == 1
         lines: list[RowLine] = []
         for members in (~in_1, in_1):
-            cluster = nav.compress(members, axis=1)
-            line = fit_line_xy(cluster[0], cluster[1])
+            line = fit_line_xy(nav.compress(members, axis=1))
             if line is not None:
                 lines.append(line)
         left_line, right_line = assign_sides(lines, robot_pose_in_nav)

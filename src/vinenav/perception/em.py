@@ -105,16 +105,30 @@ class _Work:
     """Scratch arrays of one EM run over N points, reused by every iteration.
 
     ``dx``/``dy`` (2, N): the points minus each component's mean; ``logp`` (2, N):
-    log w_k + log N(x; μ_k, Σ_k); ``tmp`` (2, N), ``lse``, ``r0``, ``r1`` (N,).
+    log w_k + log N(x; μ_k, Σ_k); ``r`` (2, N): the responsibilities ``r0``, ``r1``;
+    ``tmp`` (2, N) and ``lse`` (N,).
     """
 
-    __slots__ = ("dx", "dy", "logp", "logp0", "logp1", "lse", "r0", "r1", "tmp", "tmp0", "tmp1")
+    __slots__ = (
+        "dx",
+        "dy",
+        "logp",
+        "logp0",
+        "logp1",
+        "lse",
+        "r",
+        "r0",
+        "r1",
+        "tmp",
+        "tmp0",
+        "tmp1",
+    )
 
     def __init__(self, n: int) -> None:
         buf = np.empty((11, n))
         self.dx, self.dy, self.logp, self.tmp = buf[0:2], buf[2:4], buf[4:6], buf[6:8]
         self.logp0, self.logp1, self.tmp0, self.tmp1 = buf[4], buf[5], buf[6], buf[7]
-        self.lse, self.r0, self.r1 = buf[8], buf[9], buf[10]
+        self.lse, self.r, self.r0, self.r1 = buf[8], buf[9:11], buf[9], buf[10]
 
 
 def _logaddexp(l0: FloatArray, l1: FloatArray, out: FloatArray, scratch: FloatArray) -> None:
@@ -184,9 +198,13 @@ def _m_step(
     """New parameters; ``work.dx``/``work.dy`` get the deltas to their means."""
     n = len(x)
     rows: Rows = []
+    if r0 is not work.r0:
+        np.copyto(work.r0, r0)
+    r0 = work.r0
     r1 = np.subtract(1.0, r0, out=work.r1)
-    for k, r in enumerate((r0, r1)):
-        nk = float(np.add.reduce(r))
+    # the rows r0, r1 of one C-contiguous array: each row's sum is that row's own sum
+    sums: list[float] = np.add.reduce(work.r, axis=1).tolist()
+    for k, (r, nk) in enumerate(zip((r0, r1), sums, strict=True)):
         if nk < cfg.min_component_points:
             return CannotSeparate(
                 SeparationFailure.COMPONENT_COLLAPSED, f"component {k} holds {nk:.1f} points"

@@ -26,23 +26,26 @@ def fit_line(points: FloatArray) -> RowLine | None:
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         return None
-    return fit_line_xy(pts[:, 0], pts[:, 1])
+    return fit_line_xy(np.ascontiguousarray(pts.T))
 
 
-def fit_line_xy(x: FloatArray, y: FloatArray) -> RowLine | None:
-    """:func:`fit_line` on finite coordinate arrays of equal length."""
-    n = len(x)
+def fit_line_xy(xy: FloatArray) -> RowLine | None:
+    """:func:`fit_line` on finite points given as a C-contiguous (2, N) array of x, y rows."""
+    n = xy.shape[1]
     if n < 2:
         return None
-    # float(sum) / n is what ndarray.mean computes; the ufunc reductions are what
-    # ndarray.sum/min/max call, without their Python-level wrappers
-    mx = float(np.add.reduce(x)) / n
-    my = float(np.add.reduce(y)) / n
+    # float(sum) / n is what ndarray.mean computes; the sums of a C-contiguous array's
+    # rows are each row's own sum; the ufunc reductions are what ndarray.sum/min/max
+    # call, without their Python-level wrappers
+    sum_x, sum_y = np.add.reduce(xy, axis=1).tolist()
+    mx = sum_x / n
+    my = sum_y / n
+    x = xy[0]
     dx = x - mx
     sxx = float(dx.dot(dx))
     if sxx <= _MIN_X_VARIANCE_M2 * n:
         return None
-    m = float(dx.dot(y - my)) / sxx
+    m = float(dx.dot(xy[1] - my)) / sxx
     x_min, x_max = float(np.minimum.reduce(x)), float(np.maximum.reduce(x))
     return RowLine(m=m, q_m=my - m * mx, x_min_m=x_min, x_max_m=x_max)
 

@@ -143,8 +143,8 @@ def _logaddexp(l0: FloatArray, l1: FloatArray, out: FloatArray, scratch: FloatAr
     np.abs(scratch, out=scratch)
     np.maximum(l0, l1, out=out)
     if np.minimum.reduce(scratch) >= 60.0:  # False with a NaN
-        trivial = np.abs(out)
-        if np.minimum.reduce(trivial) >= 1e-9:
+        magnitude = np.abs(out)
+        if np.minimum.reduce(magnitude) >= 1e-9:
             return  # the usual case: two walls far apart in every point's likelihood
     trivial = scratch >= 60.0
     trivial &= np.abs(out) >= 1e-9

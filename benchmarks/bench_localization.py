@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from benchmarks.timing import median_s, report
@@ -11,6 +13,12 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, Imu, Odometry, Twist
 from vinenav.localization import Localization, LocalizationConfig, PlanarEkf, StateIndex
 from vinenav.localization.ekf import position_measurement, selection
+
+
+def _report_us(
+    name: str, fn: Callable[[], None], target: str = "≤ 50 µs", *, repeat: int = 2000
+) -> None:
+    report(f"localization: {name}", median_s(fn, repeat=repeat) * 1e6, "µs", target)
 
 
 def main() -> None:
@@ -26,33 +34,18 @@ def main() -> None:
         ekf.predict(0.02)
         ekf.update(z_twist.copy(), H_twist, R_twist)
 
-    report(
-        "localization: EKF predict + twist update (3-D)",
-        median_s(predict_twist, repeat=2000) * 1e6,
-        "µs",
-        "≤ 50 µs",
-    )
+    _report_us("EKF predict + twist update (3-D)", predict_twist)
 
     def predict_twist_block() -> None:
         ekf.predict(0.02)
         ekf.update_block((0.5, 0.0, 0.01), (4e-4, 1e-4, 1.6e-3), StateIndex.VX)
 
-    report(
-        "localization: EKF predict + twist update_block (3-D)",
-        median_s(predict_twist_block, repeat=2000) * 1e6,
-        "µs",
-        "≤ 50 µs",
-    )
+    _report_us("EKF predict + twist update_block (3-D)", predict_twist_block)
 
     def gyro_biased_component() -> None:
         ekf.update_component(0.01, 1e-6, StateIndex.WZ, plus_index=StateIndex.GYRO_BIAS)
 
-    report(
-        "localization: EKF gyro+bias update_component (1-D)",
-        median_s(gyro_biased_component, repeat=2000) * 1e6,
-        "µs",
-        "≤ 50 µs",
-    )
+    _report_us("EKF gyro+bias update_component (1-D)", gyro_biased_component)
 
     H_gyro = selection(StateIndex.WZ)
     R_gyro = np.array([[1e-6]])
@@ -61,12 +54,7 @@ def main() -> None:
         ekf.predict(0.02)
         ekf.update(np.array([0.01]), H_gyro, R_gyro)
 
-    report(
-        "localization: EKF predict + gyro update (1-D)",
-        median_s(predict_gyro, repeat=2000) * 1e6,
-        "µs",
-        "≤ 50 µs",
-    )
+    _report_us("EKF predict + gyro update (1-D)", predict_gyro)
 
     R_gnss = np.eye(2) * 4e-4
 
@@ -75,12 +63,7 @@ def main() -> None:
         h, H = position_measurement(ekf.x, (0.0, 0.0))
         ekf.update(ekf.x[:2] + 0.01, H, R_gnss, h=h, threshold=5.0)
 
-    report(
-        "localization: EKF predict + GNSS update (2-D, gated)",
-        median_s(predict_gnss, repeat=2000) * 1e6,
-        "µs",
-        "≤ 50 µs",
-    )
+    _report_us("EKF predict + GNSS update (2-D, gated)", predict_gnss)
 
     bus, tf, clock = Bus(), TfBuffer(), Clock()
     loc = Localization(bus, tf, clock, use_gnss=False, origin=GeodeticPoint(45.0, 7.0))
@@ -93,12 +76,7 @@ def main() -> None:
         bus.publish("/imu/data", Imu(Header(t[0], "base_link"), 0.0, 0.01))
         loc.step(t[0])
 
-    report(
-        "localization: node step (odom + IMU, publish TF/odometry)",
-        median_s(node_step, repeat=1000) * 1e6,
-        "µs",
-        "—",
-    )
+    _report_us("node step (odom + IMU, publish TF/odometry)", node_step, "—", repeat=1000)
 
 
 if __name__ == "__main__":

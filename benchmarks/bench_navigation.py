@@ -133,7 +133,8 @@ def _navbt_tick_s() -> tuple[float, float]:
     executor, sim, nav = _sim_rig()
     row = sim.world.row(1)
     goal = row.start_xy + (row.end_xy - row.start_xy) * 0.9
-    nav.navigate_through_poses([PoseStamped(Header(0.0, "map"), Pose2D(*goal, 0.0))])
+    goal_pose = Pose2D(float(goal[0]), float(goal[1]), 0.0)
+    nav.navigate_through_poses([PoseStamped(Header(0.0, "map"), goal_pose)])
     samples = []
     original = nav.spin_once
 

@@ -15,6 +15,7 @@ from benchmarks.timing import median_s, report
 from vinenav.core import Bus, Clock, Executor, Pose2D, TfBuffer
 from vinenav.core.messages import LaserScan
 from vinenav.perception import (
+    EmResult,
     RowLineDetector,
     RowLinesFilter,
     box_filter_chain,
@@ -79,6 +80,8 @@ def main() -> None:
         "—",
     )
     cold = em_two_gaussians(points)
+    if not isinstance(cold, EmResult):
+        raise SystemExit(f"perception benchmark: the reference scan does not split ({cold})")
     report(
         f"perception: EM cold start ({len(points)} points)",
         median_s(lambda: em_two_gaussians(points)) * 1e3,
@@ -96,7 +99,7 @@ def main() -> None:
     except ImportError:  # scikit-learn is a dependency; keep the benchmark usable anyway
         return
 
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
     def sklearn_fit() -> None:
         with threadpool_limits(1):  # its k-means threads only slow such small fits

@@ -17,6 +17,7 @@ separate so that the BT nodes of §3.2.2/§3.4.4 can own them.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -181,19 +182,11 @@ def _side_split_init(points: FloatArray, left: BoolArray, reg_covar_m2: float) -
 
 def split_is_valid(labels: IntArray, lateral: FloatArray, min_purity: float) -> bool:
     """True when each cluster is ≥ ``min_purity`` on one side and the two sides differ."""
-    sides = []
+    counts = []
     for k in (0, 1):
         members = lateral[labels == k]
-        if len(members) == 0:
-            return False
-        left_share = float(np.count_nonzero(members > 0.0)) / len(members)
-        if left_share >= min_purity:
-            sides.append(1)
-        elif left_share <= 1.0 - min_purity:
-            sides.append(-1)
-        else:
-            return False
-    return sides[0] != sides[1]
+        counts.append((len(members), int(np.count_nonzero(members > 0.0))))
+    return _sides_differ(counts, min_purity)
 
 
 def _split_is_valid(in_1: BoolArray, left: BoolArray, min_purity: float) -> bool:
@@ -202,8 +195,13 @@ def _split_is_valid(in_1: BoolArray, left: BoolArray, min_purity: float) -> bool
     n_1 = int(np.count_nonzero(in_1))
     left_1 = int(np.count_nonzero(left & in_1))
     left_0 = int(np.count_nonzero(left)) - left_1
+    return _sides_differ(((n - n_1, left_0), (n_1, left_1)), min_purity)
+
+
+def _sides_differ(counts: Iterable[tuple[int, int]], min_purity: float) -> bool:
+    """Each (members, members on the left) cluster on one side, the two on different ones."""
     sides = []
-    for members, on_left in ((n - n_1, left_0), (n_1, left_1)):
+    for members, on_left in counts:
         if members == 0:
             return False
         left_share = float(on_left) / members

@@ -4,7 +4,8 @@ Target (issue 6): ≥ 30× in one process. Each mission runs five times, the two
 algorithms taking turns (a slow spell of a shared machine then hits both); the best
 run is reported, in wall time and in process CPU time (the fairer number on a shared
 machine, where wall time swings by ±25 % from one minute to the next), with the
-median alongside and the load average.
+median alongside and the load average. Then one profiled run per algorithm shows
+where the CPU time goes (``vinenav run --profile``'s table; the timer adds ~1 %).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import time
 
 from benchmarks.timing import report
 from vinenav.evaluation.output import run_timed
+from vinenav.evaluation.task_profile import profile_rows, profile_table
 from vinenav.mission.spec import MissionSpec
 
 REPEAT = 5
@@ -44,6 +46,11 @@ def main() -> None:
         report(f"{name}: real-time factor, CPU", sim / min(cpu_s[algorithm]), "x", ">= 30")
         median = statistics.median(wall_s[algorithm])
         report(f"{name}: real-time factor, median wall", sim / median, "x", "n/a")
+    for algorithm in ALGORITHMS:
+        spec = MissionSpec(algorithm=algorithm, scenario="standard", seed=0)
+        result = run_timed(spec, profile=True)
+        print(f"mission {algorithm} standard: CPU time per executor task (one profiled run)")
+        print(profile_table(profile_rows(result.task_times, result.record.mission_time_s)))
     print(f"(load average {os.getloadavg()[0]:.1f} at the end)")
 
 

@@ -94,6 +94,25 @@ def test_executor_rates_and_priorities_are_exact() -> None:
     assert times == sorted(times)
 
 
+def test_executor_profile_times_each_task_with_the_injected_timer() -> None:
+    # A fake timer that advances 1 s per reading only while "heavy" runs: the profile
+    # charges it 1 s per call and the light task nothing, and counts every call.
+    clock = Clock()
+    ex = Executor(clock)
+    fake = {"now": 0.0}
+    ex.add_task("light", 50.0, lambda t: None, priority=0)
+    ex.add_task("heavy", 10.0, lambda t: fake.__setitem__("now", fake["now"] + 1.0))
+    ex.run_until(0.5)
+    assert ex.task_times() == {}  # nothing measured before profile()
+    ex.profile(lambda: fake["now"])
+    ex.run_until(1.5)
+    times = ex.task_times()
+    assert times["light"].calls == 50
+    assert times["light"].total_s == 0.0
+    assert times["heavy"].calls == 10
+    assert times["heavy"].total_s == 10.0
+
+
 def test_executor_spin_until() -> None:
     clock = Clock()
     ex = Executor(clock)

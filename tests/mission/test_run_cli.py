@@ -60,3 +60,32 @@ def test_timeout_is_a_failed_mission_exit_1(
     code = main(["run", "--rows", "1", "--timeout-s", "5", "--out", str(tmp_path / "run")])
     assert code == 1
     assert "FAILED (timeout)" in capsys.readouterr().out
+
+
+def test_profile_tells_where_the_cpu_time_went_and_a_plain_rerun_drops_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    world = tmp_path / "tiny.yaml"
+    world.write_text("name: tiny\nvineyard: {rows: 1, row_length_m: 8.0}\n")
+    out = tmp_path / "run"
+    argv = ["run", "--world", str(world), "--out", str(out)]
+    assert main([*argv, "--profile"]) == 0
+    text = capsys.readouterr().out
+    assert f"profile: {out / 'profile.json'}" in text
+    assert "all tasks" in text
+    assert "real-time factor" in text
+    profile = json.loads((out / "profile.json").read_text())
+    sim_s = json.loads((out / "metrics.json").read_text())["mission_time_s"]
+    tasks = {row["task"]: row for row in profile["tasks"]}
+    # every part of the stack shows up, each called at its rate over the run
+    assert {"sim.physics", "localization", "navigation.costmaps", "mission.main_bt"} <= set(tasks)
+    assert abs(tasks["sim.physics"]["calls"] - 50.0 * sim_s) <= 60  # 50 Hz (+ stopping)
+    assert abs(tasks["mission.main_bt"]["calls"] - 10.0 * sim_s) <= 12  # 10 Hz
+    assert abs(sum(row["share_pct"] for row in profile["tasks"]) - 100.0) < 1e-6
+    shares = [row["cpu_s"] for row in profile["tasks"]]
+    assert shares == sorted(shares, reverse=True)
+    assert profile["real_time_factor_cpu"] > 1.0
+    assert main(argv) == 0  # the same directory, not profiled: no stale profile left
+    assert not (out / "profile.json").exists()

@@ -48,6 +48,11 @@ def register(subparsers: Any) -> None:
         help="sim-time budget, s (default 600, or 10 s per metre of row when more)",
     )
     p.add_argument("--record", action="store_true", help="also write a rosbag2 (MCAP) to DIR/bag")
+    p.add_argument(
+        "--profile",
+        action="store_true",
+        help="time each executor task in CPU time; print the table, write DIR/profile.json",
+    )
     p.set_defaults(func=run)
 
 
@@ -101,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         raise VinenavError(f"{spec.record_dir} exists already; choose another --out")
     line = _ProgressLine(sys.stdout.isatty())
     try:
-        result = run_timed(spec, progress=line)
+        result = run_timed(spec, progress=line, profile=args.profile)
     finally:
         line.finish()
     metrics = write_run(result, out_dir)
@@ -121,6 +126,12 @@ def run(args: argparse.Namespace) -> int:
     print(f"  trajectory: {out_dir / 'trajectory.csv'}")
     if spec.record_dir is not None:
         print(f"  recording: {spec.record_dir}")
+    if result.task_times:
+        from vinenav.evaluation.output import PROFILE_FILE
+        from vinenav.evaluation.task_profile import profile_rows, profile_table
+
+        print(f"  profile: {out_dir / PROFILE_FILE}")
+        print(profile_table(profile_rows(result.task_times, result.record.mission_time_s)))
     return EXIT_OK if metrics["success"] else EXIT_MISSION_FAILED
 
 

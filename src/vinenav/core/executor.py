@@ -5,6 +5,10 @@ GNSS 5 Hz, controller and NavBT 20 Hz, main BT 10 Hz). Due times are integer
 nanoseconds, so rates never drift against each other. Tasks due at the same
 instant run in ascending ``priority``, then in the order they were added: the
 simulator (priority 0) runs before sensors, sensors before the stack.
+
+:meth:`Executor.profile` measures every callback with a timer the caller injects
+(``vinenav run --profile`` passes the process CPU clock); the executor itself never
+reads a clock other than the sim one.
 """
 
 from __future__ import annotations
@@ -39,6 +43,15 @@ class _Task:
     enabled: bool = True
 
 
+@dataclass(slots=True)
+class TaskTime:
+    """What :meth:`Executor.profile` measured of one task."""
+
+    calls: int = 0
+    total_s: float = 0.0
+    """Sum of the timer's increments over the task's callbacks (s of that timer)."""
+
+
 class Executor:
     """Runs periodic callbacks ``callback(now_s)`` against one :class:`Clock`."""
 
@@ -47,6 +60,16 @@ class Executor:
         self._tasks: dict[str, _Task] = {}
         self._queue: list[_Entry] = []
         self._order = 0
+        self._timer: Callable[[], float] | None = None
+        self._times: dict[str, TaskTime] = {}
+
+    def profile(self, timer: Callable[[], float]) -> None:
+        """From now on, time every callback with ``timer`` (seconds, e.g. CPU time)."""
+        self._timer = timer
+
+    def task_times(self) -> dict[str, TaskTime]:
+        """Calls and time of each task since :meth:`profile`, in the order first run."""
+        return {name: TaskTime(t.calls, t.total_s) for name, t in self._times.items()}
 
     def add_task(
         self,
@@ -112,4 +135,14 @@ class Executor:
             return
         self.clock.advance_to(due_ns)
         heapq.heappush(self._queue, (due_ns + task.period_ns, priority, order, name))
+        timer = self._timer
+        if timer is None:
+            task.callback(self.clock.now_s)
+            return
+        t0 = timer()
         task.callback(self.clock.now_s)
+        spent = self._times.get(name)
+        if spent is None:
+            spent = self._times[name] = TaskTime()
+        spent.calls += 1
+        spent.total_s += timer() - t0

@@ -1,5 +1,6 @@
 """Everything one run writes: ``trajectory.csv``, ``trajectory.png``, ``metrics.json``.
 
+With a profiled run, ``profile.json`` too (:mod:`vinenav.evaluation.task_profile`).
 Each file is written to a temporary name and renamed into place; ``metrics.json``
 comes last, so its presence marks a complete run (docs/architecture.md).
 
@@ -20,19 +21,31 @@ from typing import Any
 
 from vinenav.evaluation.bag_reader import run_info_of
 from vinenav.evaluation.metrics import compute_metrics, locate_rows
+from vinenav.evaluation.task_profile import profile_rows
 from vinenav.evaluation.trajectory_plot import save_trajectory_figure
 from vinenav.mission.record import RunRecord
 from vinenav.mission.runner import MissionResult, ProgressCallback, run_mission
 from vinenav.mission.spec import MissionSpec
 from vinenav.world import World
 
+PROFILE_FILE = "profile.json"
 CSV_HEADER = "t_s,true_x_m,true_y_m,true_yaw_rad,est_x_m,est_y_m,est_yaw_rad,mode,row"
 
 
-def run_timed(spec: MissionSpec, *, progress: ProgressCallback | None = None) -> MissionResult:
-    """:func:`run_mission` with the wall time (s) of the run put into its record."""
+def run_timed(
+    spec: MissionSpec, *, progress: ProgressCallback | None = None, profile: bool = False
+) -> MissionResult:
+    """:func:`run_mission` with the wall time (s) of the run put into its record.
+
+    ``profile``: time every executor task in process CPU time (``task_times``).
+    """
     t0 = time.perf_counter()
-    result = run_mission(spec, progress=progress, run_info=run_info_of)
+    result = run_mission(
+        spec,
+        progress=progress,
+        run_info=run_info_of,
+        task_timer=time.process_time if profile else None,
+    )
     wall_s = time.perf_counter() - t0
     return replace(result, record=replace(result.record, wall_time_s=wall_s))
 
@@ -75,6 +88,7 @@ def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     stale = out / "metrics.json"
     if stale.exists():
         stale.unlink()  # the directory holds a complete run only once metrics.json is back
+    (out / PROFILE_FILE).unlink(missing_ok=True)  # a profile of an earlier run, if any
     record, world = result.record, result.world
     metrics = compute_metrics(record, world)
     metrics["world_file"] = result.spec.world_file
@@ -86,6 +100,10 @@ def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     tmp_png = out / ".trajectory.tmp.png"
     save_trajectory_figure(record, world, tmp_png)
     os.replace(tmp_png, out / "trajectory.png")
+    if result.task_times:
+        profile = profile_rows(result.task_times, record.mission_time_s)
+        ptext = json.dumps(profile, indent=2)
+        _atomic_write(out / PROFILE_FILE, lambda p: p.write_text(ptext + "\n", encoding="utf-8"))
     text = json.dumps(_finite(metrics), indent=2, allow_nan=False)
     _atomic_write(out / "metrics.json", lambda p: p.write_text(text + "\n", encoding="utf-8"))
     return metrics

@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from vinenav.behaviors import END_OF_MISSION_TOPIC
 from vinenav.bt.node import Status
 from vinenav.bt.tree import TickRecord
+from vinenav.core.executor import TaskTime
 from vinenav.core.messages import Bool, String, Twist
 from vinenav.io.recorder import Recorder
 from vinenav.mission.probe import RunProbe
@@ -69,6 +70,8 @@ class MissionResult:
     spec: MissionSpec
     world: World
     record: RunRecord
+    task_times: Mapping[str, TaskTime] = field(default_factory=dict)
+    """Per executor task: calls and time, when the run was profiled (else empty)."""
 
 
 class _Mission:
@@ -207,6 +210,7 @@ def run_mission(
     *,
     progress: ProgressCallback | None = None,
     run_info: RunInfo | None = None,
+    task_timer: Callable[[], float] | None = None,
 ) -> MissionResult:
     """Run one mission to its end; see the module docstring.
 
@@ -216,6 +220,8 @@ def run_mission(
 
     Raises :class:`MissionError` (or a ``ConfigError``/``TreeError``) for bad input
     before the run starts; failures during the run are in the record (``ended_by``).
+    ``task_timer`` (seconds, injected: e.g. ``time.process_time``) times every executor
+    task; the result's ``task_times`` then holds the measurements.
     """
     world = load_mission_world(spec)
     mission = _Mission(spec, world)
@@ -225,6 +231,8 @@ def run_mission(
         mission.recorder = recorder
     try:
         mission.attach()
+        if task_timer is not None:
+            mission.stack.executor.profile(task_timer)
         mission.run(progress)
         record = mission.record()
         if recorder is not None and run_info is not None:
@@ -232,4 +240,5 @@ def run_mission(
     finally:
         if recorder is not None:
             recorder.close()
-    return MissionResult(spec, world, record)
+    times = mission.stack.executor.task_times() if task_timer is not None else {}
+    return MissionResult(spec, world, record, times)

@@ -15,7 +15,10 @@ the time every timer of that tick was due, so that all have fired, while vinenav
 advances 0.1 s per tick: the delay has then elapsed in both. Which ticks start a
 Delay is read from vinenav's trace; were it wrong, BT.CPP's timing would drift and
 the statuses would differ, so this cannot hide a mismatch. ``tick_exactly_once``
-keeps BT.CPP from re-ticking on the wake-up signal.
+keeps BT.CPP from re-ticking on the wake-up signal. On a loaded machine BT.CPP's timer
+thread can run a due timer later than that margin; a BT.CPP run that differs is
+therefore repeated with 20 ms and then 100 ms of slack (:func:`_run_btcpp_settled`):
+a real difference of semantics differs at every slack, a late timer does not.
 """
 
 from __future__ import annotations
@@ -154,7 +157,9 @@ def _run_ours(tree: Leaf | Node) -> tuple[list[str], list[tuple[str, str]], set[
 _THEIRS = {"S": "SUCCESS", "F": "FAILURE", "R": "RUNNING"}
 
 
-def _run_btcpp(tree: Leaf | Node, delay_ticks: set[int]) -> tuple[list[str], list[tuple[str, str]]]:
+def _run_btcpp(
+    tree: Leaf | Node, delay_ticks: set[int], slack_s: float = 0.002
+) -> tuple[list[str], list[tuple[str, str]]]:
     factory = bt.BehaviorTreeFactory()
     log: list[tuple[str, str]] = []
     for index, leaf in enumerate(_leaves(tree)):
@@ -182,9 +187,22 @@ def _run_btcpp(tree: Leaf | Node, delay_ticks: set[int]) -> tuple[list[str], lis
             # Every timer started in this tick is due DELAY_MS after the tick at most.
             due_s = time.perf_counter() + DELAY_MS / 1000.0
             loaded.sleep(200)  # woken by the first timer
-            time.sleep(max(0.0, due_s - time.perf_counter()) + 0.002)
+            time.sleep(max(0.0, due_s - time.perf_counter()) + slack_s)
     loaded.halt_tree()
     return statuses, log
+
+
+def _run_btcpp_settled(
+    tree: Leaf | Node, ours: tuple[list[str], list[tuple[str, str]], set[int]]
+) -> tuple[list[str], list[tuple[str, str]]]:
+    """:func:`_run_btcpp`, repeated with more slack for late timers while it differs."""
+    ours_status, ours_log, delay_ticks = ours
+    theirs = _run_btcpp(tree, delay_ticks)
+    for slack_s in (0.02, 0.1):
+        if not delay_ticks or (theirs[0] == ours_status and theirs[1][: len(ours_log)] == ours_log):
+            break
+        theirs = _run_btcpp(tree, delay_ticks, slack_s)
+    return theirs
 
 
 @settings(
@@ -195,8 +213,9 @@ def _run_btcpp(tree: Leaf | Node, delay_ticks: set[int]) -> tuple[list[str], lis
 )
 @given(_trees())
 def test_same_statuses_and_leaf_traces_as_btcpp(tree: Leaf | Node) -> None:
-    ours_status, ours_log, delay_ticks = _run_ours(tree)
-    theirs_status, theirs_log = _run_btcpp(tree, delay_ticks)
+    ours = _run_ours(tree)
+    ours_status, ours_log, _ = ours
+    theirs_status, theirs_log = _run_btcpp_settled(tree, ours)
     assert ours_status == theirs_status
     assert ours_log == theirs_log[: len(ours_log)]
     # The final halt_tree() of BT.CPP only adds halts.
@@ -217,8 +236,9 @@ def test_same_statuses_and_leaf_traces_as_btcpp(tree: Leaf | Node) -> None:
 )
 def test_more_nodes_match_btcpp(tree: Leaf | Node) -> None:
     """Beyond the issue's set: Parallel, ForceSuccess/Failure, KeepRunningUntilFailure."""
-    ours_status, ours_log, delay_ticks = _run_ours(tree)
-    theirs_status, theirs_log = _run_btcpp(tree, delay_ticks)
+    ours = _run_ours(tree)
+    ours_status, ours_log, _ = ours
+    theirs_status, theirs_log = _run_btcpp_settled(tree, ours)
     assert ours_status == theirs_status
     assert ours_log == theirs_log[: len(ours_log)]
 
@@ -229,7 +249,7 @@ def test_a_known_tree_matches() -> None:
         [Leaf("SSF"), Node("Fallback", [Leaf("F"), Node("Delay", [Leaf("RRS")])]), Leaf("RS")],
     )
     ours = _run_ours(tree)
-    theirs = _run_btcpp(tree, ours[2])
+    theirs = _run_btcpp_settled(tree, ours)
     assert ours[0] == theirs[0]
     assert ours[1] == theirs[1][: len(ours[1])]
     assert "RUNNING" in ours[0]

@@ -2,13 +2,17 @@
 
 Supported: ``<root BTCPP_format="4" main_tree_to_execute="...">``, several
 ``<BehaviorTree ID>``, ``<SubTree ID=... port="{key}" _autoremap="true"/>``,
-explicit ``<Action ID="..."/>`` style tags, ``{key}`` references, literal port
-values converted by the port type, defaults; ``<TreeNodesModel>`` is ignored.
+``<include path="other.xml"/>`` (BT.CPP: the other file's trees join this one's; a
+relative path is taken from the including file's folder, or from the working
+directory for XML text; its ``main_tree_to_execute`` is ignored), explicit
+``<Action ID="..."/>`` style tags, ``{key}`` references, literal port values
+converted by the port type, defaults; ``<TreeNodesModel>`` is ignored.
 
 Everything is validated before the first tick; each problem is a
 :class:`~vinenav.bt.errors.TreeError` with file, line and node path: malformed XML,
 unknown node ID, missing required input port, attribute that is not a port, value
-that does not convert, wrong child count, unknown SubTree ID, SubTree recursion.
+that does not convert, wrong child count, unknown SubTree ID, SubTree recursion,
+an include that cannot be read or includes itself, a tree ID defined in two files.
 """
 
 from __future__ import annotations
@@ -82,17 +86,24 @@ def read_source(source: str | Path) -> tuple[str, str]:
         ) from err
 
 
+#: At most this many files per document, includes included (a guard, like MAX_NODES).
+MAX_INCLUDED_FILES = 200
+
+
 @dataclass(frozen=True, slots=True)
 class TreeDocument:
-    """A parsed XML document: its ``<BehaviorTree>`` elements and the main tree ID."""
+    """A parsed XML document: its ``<BehaviorTree>`` elements and the main tree ID.
+
+    ``tree_files`` names the file each tree comes from (``file`` or an included one).
+    """
 
     file: str
     trees: dict[str, XmlElement]
     main_tree: str
+    tree_files: dict[str, str]
 
 
-def parse_document(text: str, file: str, *, main_tree: str | None = None) -> TreeDocument:
-    """Parse the document structure (root, trees, main tree) without building nodes."""
+def _root_element(text: str, file: str) -> XmlElement:
     root = parse_xml(text, file)
     if root.tag != "root":
         raise TreeError(
@@ -103,14 +114,68 @@ def parse_document(text: str, file: str, *, main_tree: str | None = None) -> Tre
         raise TreeError(
             f"BTCPP_format={fmt!r} is not supported (only 4)", file=file, line=root.line
         )
-    trees: dict[str, XmlElement] = {}
+    return root
+
+
+def _included_path(element: XmlElement, file: str) -> Path:
+    """The file an ``<include>`` names, relative to the including file's folder."""
+    if "ros_pkg" in element.attrs:
+        raise TreeError(
+            "<include ros_pkg=...> needs ROS packages; give a file path",
+            file=file,
+            line=element.line,
+        )
+    raw = element.attrs.get("path", "").strip()
+    if not raw:
+        raise TreeError("<include> without path", file=file, line=element.line)
+    path = Path(raw)
+    if not path.is_absolute():
+        base = Path.cwd() if file == "<string>" else Path(file).parent
+        path = base / path
+    return path
+
+
+def _collect_trees(
+    root: XmlElement,
+    file: str,
+    trees: dict[str, XmlElement],
+    tree_files: dict[str, str],
+    chain: tuple[Path, ...],
+    reads: list[int],
+) -> None:
+    """Add the trees of ``root`` (from ``file``) and of its includes, depth first.
+
+    ``reads`` counts the included files read so far (one list shared by the calls).
+    """
     for element in root.children:
         if element.tag == "TreeNodesModel":
+            continue
+        if element.tag == "include":
+            path = _included_path(element, file)
+            key = path.resolve()
+            if key in chain:
+                cycle = " -> ".join(str(p) for p in (*chain[chain.index(key) :], key))
+                raise TreeError(f"include cycle: {cycle}", file=file, line=element.line)
+            reads[0] += 1
+            if reads[0] > MAX_INCLUDED_FILES:
+                raise TreeError(
+                    f"more than {MAX_INCLUDED_FILES} included files", file=file, line=element.line
+                )
+            try:
+                text, included = read_source(path)
+            except TreeError as err:
+                raise TreeError(
+                    f"<include path={element.attrs.get('path', '')!r}>: {err.message}",
+                    file=file,
+                    line=element.line,
+                ) from err
+            inner = _root_element(text, included)
+            _collect_trees(inner, included, trees, tree_files, (*chain, key), reads)
             continue
         if element.tag != "BehaviorTree":
             raise TreeError(
                 f"unexpected <{element.tag}> in <root> "
-                "(expected <BehaviorTree> or <TreeNodesModel>)",
+                "(expected <BehaviorTree>, <include> or <TreeNodesModel>)",
                 file=file,
                 line=element.line,
             )
@@ -118,8 +183,9 @@ def parse_document(text: str, file: str, *, main_tree: str | None = None) -> Tre
         if not tree_id:
             raise TreeError("<BehaviorTree> without ID", file=file, line=element.line)
         if tree_id in trees:
+            where = "" if tree_files[tree_id] == file else f" (first in {tree_files[tree_id]})"
             raise TreeError(
-                f"BehaviorTree ID {tree_id!r} defined twice", file=file, line=element.line
+                f"BehaviorTree ID {tree_id!r} defined twice{where}", file=file, line=element.line
             )
         if len(element.children) != 1:
             raise TreeError(
@@ -130,6 +196,16 @@ def parse_document(text: str, file: str, *, main_tree: str | None = None) -> Tre
                 node_path=tree_id,
             )
         trees[tree_id] = element
+        tree_files[tree_id] = file
+
+
+def parse_document(text: str, file: str, *, main_tree: str | None = None) -> TreeDocument:
+    """Parse the document structure (root, trees, includes, main tree) without building nodes."""
+    root = _root_element(text, file)
+    trees: dict[str, XmlElement] = {}
+    tree_files: dict[str, str] = {}
+    chain = () if file == "<string>" else (Path(file).resolve(),)
+    _collect_trees(root, file, trees, tree_files, chain, [0])
     if not trees:
         raise TreeError("no <BehaviorTree> in the document", file=file, line=root.line)
     chosen = main_tree or root.attrs.get("main_tree_to_execute")
@@ -147,7 +223,7 @@ def parse_document(text: str, file: str, *, main_tree: str | None = None) -> Tre
             file=file,
             line=root.line,
         )
-    return TreeDocument(file=file, trees=trees, main_tree=chosen)
+    return TreeDocument(file=file, trees=trees, main_tree=chosen, tree_files=tree_files)
 
 
 class _Builder:
@@ -158,15 +234,20 @@ class _Builder:
         self.registry = registry
         self.converters: dict[Any, Converter] = registry.converters
         self.node_count = 0
+        self.file = document.file  # the file of the tree being built
 
     def error(self, message: str, element: XmlElement, path: str) -> TreeError:
-        return TreeError(message, file=self.document.file, line=element.line, node_path=path)
+        return TreeError(message, file=self.file, line=element.line, node_path=path)
 
     def build_tree(
         self, tree_id: str, blackboard: Blackboard, path: str, stack: tuple[str, ...]
     ) -> BtNode:
         element = self.document.trees[tree_id].children[0]
-        return self.build(element, blackboard, path, (*stack, tree_id))
+        outer, self.file = self.file, self.document.tree_files[tree_id]
+        try:
+            return self.build(element, blackboard, path, (*stack, tree_id))
+        finally:
+            self.file = outer
 
     def build(
         self, element: XmlElement, blackboard: Blackboard, parent_path: str, stack: tuple[str, ...]
@@ -197,7 +278,7 @@ class _Builder:
         node = cls(name=name)
         node.xml_tag = node_id
         node.node_path = path
-        node.source_file = self.document.file
+        node.source_file = self.file
         node.source_line = element.line
         try:
             node.bind(blackboard, attrs, self.converters)
@@ -282,7 +363,7 @@ class _Builder:
             scope.set_local(attr, value)
         node = SubTree(name=name, tree_id=tree_id)
         node.node_path = path
-        node.source_file = self.document.file
+        node.source_file = self.file
         node.source_line = element.line
         node.bind(scope, {})
         node.add_child(self.build_tree(tree_id, scope, path, stack))

@@ -117,17 +117,18 @@ def _root_element(text: str, file: str) -> XmlElement:
     return root
 
 
+def _at(message: str, file: str, element: XmlElement) -> TreeError:
+    """A document-level error located at ``element`` of ``file``."""
+    return TreeError(message, file=file, line=element.line)
+
+
 def _included_path(element: XmlElement, file: str) -> Path:
     """The file an ``<include>`` names, relative to the including file's folder."""
     if "ros_pkg" in element.attrs:
-        raise TreeError(
-            "<include ros_pkg=...> needs ROS packages; give a file path",
-            file=file,
-            line=element.line,
-        )
+        raise _at("<include ros_pkg=...> needs ROS packages; give a file path", file, element)
     raw = element.attrs.get("path", "").strip()
     if not raw:
-        raise TreeError("<include> without path", file=file, line=element.line)
+        raise _at("<include> without path", file, element)
     path = Path(raw)
     if not path.is_absolute():
         base = Path.cwd() if file == "<string>" else Path(file).parent
@@ -155,38 +156,31 @@ def _collect_trees(
             key = path.resolve()
             if key in chain:
                 cycle = " -> ".join(str(p) for p in (*chain[chain.index(key) :], key))
-                raise TreeError(f"include cycle: {cycle}", file=file, line=element.line)
+                raise _at(f"include cycle: {cycle}", file, element)
             reads[0] += 1
             if reads[0] > MAX_INCLUDED_FILES:
-                raise TreeError(
-                    f"more than {MAX_INCLUDED_FILES} included files", file=file, line=element.line
-                )
+                raise _at(f"more than {MAX_INCLUDED_FILES} included files", file, element)
             try:
                 text, included = read_source(path)
             except TreeError as err:
-                raise TreeError(
-                    f"<include path={element.attrs.get('path', '')!r}>: {err.message}",
-                    file=file,
-                    line=element.line,
-                ) from err
+                named = element.attrs.get("path", "")
+                raise _at(f"<include path={named!r}>: {err.message}", file, element) from err
             inner = _root_element(text, included)
             _collect_trees(inner, included, trees, tree_files, (*chain, key), reads)
             continue
         if element.tag != "BehaviorTree":
-            raise TreeError(
+            raise _at(
                 f"unexpected <{element.tag}> in <root> "
                 "(expected <BehaviorTree>, <include> or <TreeNodesModel>)",
-                file=file,
-                line=element.line,
+                file,
+                element,
             )
         tree_id = element.attrs.get("ID", "").strip()
         if not tree_id:
-            raise TreeError("<BehaviorTree> without ID", file=file, line=element.line)
+            raise _at("<BehaviorTree> without ID", file, element)
         if tree_id in trees:
             where = "" if tree_files[tree_id] == file else f" (first in {tree_files[tree_id]})"
-            raise TreeError(
-                f"BehaviorTree ID {tree_id!r} defined twice{where}", file=file, line=element.line
-            )
+            raise _at(f"BehaviorTree ID {tree_id!r} defined twice{where}", file, element)
         if len(element.children) != 1:
             raise TreeError(
                 f"BehaviorTree {tree_id!r} must have exactly 1 root node, "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from pydantic import BaseModel
 from tools import readme_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,3 +27,34 @@ def test_readme_gives_the_two_commands_and_the_makefile_has_them() -> None:
     assert {"demo", "test", "lint", "bench"} <= targets
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert "make test" in ci
+
+
+def _leaves(value: object, prefix: str) -> dict[str, object]:
+    """Every leaf of an instantiated config, by dotted name (independent of the generator)."""
+    if isinstance(value, BaseModel):
+        out: dict[str, object] = {}
+        for name in type(value).model_fields:
+            out.update(_leaves(getattr(value, name), f"{prefix}{name}."))
+        return out
+    return {prefix[:-1]: value}
+
+
+def test_parameter_tables_equal_the_instantiated_defaults() -> None:
+    # Read the README's rows and compare each default with the value a user gets from
+    # the config object itself, nested configs included (the navigator's global costmap
+    # is a fixed 60 m grid in map, not the local costmap's rolling 6 m in odom).
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    for title, ref, _what in readme_params.SECTIONS:
+        section = text.split(f"### {title} — ", 1)[1].split("\n### ", 1)[0]
+        rows = dict(re.findall(r"^\| `([\w.]+)` \| `(.*?)` \|", section, flags=re.MULTILINE))
+        leaves = _leaves(readme_params._load(ref)(), "")
+        assert set(rows) == set(leaves), f"{ref}: README rows differ from the config's fields"
+        for name, value in leaves.items():
+            assert name in rows, f"{ref}: {name} missing from the README"
+            shown = rows[name]
+            assert shown == repr(value), (
+                f"{ref}: README says {name} = {shown}, the config gives {value!r}"
+            )
+        if title == "Navigation":
+            assert rows["global_costmap.global_frame"] == "'map'"
+            assert rows["global_costmap.rolling_window"] == "False"

@@ -1,222 +1,264 @@
-"""The §4.3 metrics on synthetic records over a synthetic 3-row straight vineyard.
+"""The metrics on synthetic records with known answers, on straight, turned and curved worlds.
 
-Rows along +x, 20 m long, 2.5 m wide; row 1 centred at y = 0 driven +x, row 2 at
-y = 2.5 driven −x, row 3 at y = 5.0 driven +x (serpentine, turning left).
+Paths are built in row coordinates (tests/evaluation/synthetic.py), so their
+deviation, coverage and row ends are known by construction; row-line oracles are
+hand-computed from the wall geometry.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from vinenav.evaluation.metrics import compute_metrics, locate_rows, path_length_m
+from tests.evaluation.synthetic import detections_at, make_world, record, serpentine
+from vinenav.evaluation.metrics import FAILURE_REASONS, compute_metrics, locate_rows, path_length_m
 from vinenav.evaluation.record import (
     CollisionRecord,
     EndedBy,
     EndRowDetection,
     RecordError,
     RowLineSamples,
-    RunRecord,
 )
+from vinenav.evaluation.turn_metrics import heading_reversals
 
-LENGTH_M = 20.0
-WIDTH_M = 2.5
-
-
-@dataclass(frozen=True)
-class _Row:
-    index: int
-    start_xy: tuple[float, float]
-    end_xy: tuple[float, float]
-    direction: int
-    length_m: float
-    width_m: float
-
-    def distance_to_centerline(self, points: np.ndarray) -> np.ndarray:
-        return np.abs(points[:, 1] - self.start_xy[1])
+CURVED = {"heading_deg": 123.0, "curvature_1pm": 0.04, "row_length_m": 20.0}
 
 
-@dataclass(frozen=True)
-class _Wall:
-    index: int
-    line: np.ndarray
+def _ideal(world_kw: dict[str, object], **path_kw: object) -> dict[str, object]:
+    world = make_world(vineyard=world_kw)
+    poses, exits = serpentine(world, **path_kw)  # type: ignore[arg-type]
+    return compute_metrics(record(poses, endrow_detections=detections_at(poses, exits)), world)
 
 
-@dataclass(frozen=True)
-class _World:
-    name: str
-    rows: list[_Row]
-    walls: list[_Wall]
-
-
-def _world() -> _World:
-    rows = [
-        _Row(
-            i + 1,
-            (0.0, i * WIDTH_M),
-            (LENGTH_M, i * WIDTH_M),
-            1 if i % 2 == 0 else -1,
-            LENGTH_M,
-            WIDTH_M,
-        )
-        for i in range(3)
-    ]
-    walls = [
-        _Wall(j, np.array([[0.0, (j - 0.5) * WIDTH_M], [LENGTH_M, (j - 0.5) * WIDTH_M]]))
-        for j in range(4)
-    ]
-    return _World("synthetic", rows, walls)
-
-
-def _serpentine(offset_m: float = 0.0, step_m: float = 0.05) -> np.ndarray:
-    """An ideal serpentine path: rows at +offset, semicircular headland turns."""
-    parts = []
-    for i in range(3):
-        y = i * WIDTH_M + offset_m
-        x = np.arange(0.0, LENGTH_M + 1.0, step_m)
-        if i % 2 == 1:
-            x = x[::-1]
-        yaw = 0.0 if i % 2 == 0 else math.pi
-        parts.append(np.column_stack([x, np.full_like(x, y), np.full_like(x, yaw)]))
-        if i < 2:
-            a = np.linspace(-math.pi / 2, math.pi / 2, 60)
-            cx = LENGTH_M + 1.0 if i % 2 == 0 else 0.0
-            sign = 1.0 if i % 2 == 0 else -1.0
-            cy = y + WIDTH_M / 2
-            tx = cx + sign * (WIDTH_M / 2) * np.cos(a) + (0.0 if i % 2 == 0 else -1.0)
-            ty = cy + (WIDTH_M / 2) * np.sin(a)
-            parts.append(np.column_stack([tx, ty, np.zeros_like(tx)]))
-    return np.concatenate(parts)
-
-
-def _record(poses: np.ndarray, **kw: object) -> RunRecord:
-    n = len(poses)
-    base: dict[str, object] = {
-        "algorithm": "lidar",
-        "scenario": "standard",
-        "world": "synthetic",
-        "seed": 0,
-        "rows_target": 3,
-        "t_s": np.arange(n) * 0.1,
-        "true_pose": poses,
-        "est_pose": poses,
-        "mode": np.full(n, "inrow"),
-        "wall_time_s": 2.0,
-    }
-    base.update(kw)
-    return RunRecord(**base)  # type: ignore[arg-type]
-
-
-ENDS = [(LENGTH_M + 0.3, 0.0), (-0.3, WIDTH_M), (LENGTH_M + 0.3, 2 * WIDTH_M)]
-
-
-def test_ideal_run_is_a_success_with_zero_deviation() -> None:
-    poses = _serpentine()
-    dets = tuple(EndRowDetection(1.0 + i, x, y) for i, (x, y) in enumerate(ENDS))
-    m = compute_metrics(_record(poses, endrow_detections=dets), _world())
-    assert m["success"] is True
-    assert m["failure_reason"] is None
-    assert m["rows_completed"] == 3
-    assert m["center_deviation_m"]["mean"] == pytest.approx(0.0, abs=1e-12)
-    assert [r["row"] for r in m["center_deviation_m"]["per_row"]] == [1, 2, 3]
-    assert m["endrow"]["true_positives"] == 3
+def test_curved_turned_rows_centre_path_scores_zero_and_covers_every_row() -> None:
+    m = _ideal(CURVED)
+    assert m["success"] is True, m["failure_reason"]
+    assert m["center_deviation_m"]["mean"] < 0.01
+    assert all(r["covered"] for r in m["rows"])
     assert m["endrow"]["accuracy_pct"] == 100.0
-    assert m["endrow"]["precision_pct"] == 100.0
-    assert m["endrow"]["distance_error_m"]["max"] == pytest.approx(0.3)
-    assert m["path_length_m"] == pytest.approx(path_length_m(poses[:, :2]))
-    assert m["real_time_factor"] == pytest.approx(m["mission_time_s"] / 2.0)
+    assert m["endrow"]["distance_error_m"]["max"] < 0.06  # the last sample is ≤ 5 cm short
 
 
-@pytest.mark.parametrize("offset_m", [0.1, 0.25, -0.4])
-def test_deviation_is_the_lateral_offset_in_rows_only(offset_m: float) -> None:
-    m = compute_metrics(_record(_serpentine(offset_m)), _world())
-    dev = m["center_deviation_m"]
-    # Headland samples (far beyond 0.4 m from any centre line) never count.
-    assert dev["mean"] == pytest.approx(abs(offset_m), abs=1e-9)
-    assert dev["max"] == pytest.approx(abs(offset_m), abs=1e-9)
+def test_curved_turned_rows_offset_path_scores_its_offset() -> None:
+    m = _ideal(CURVED, offset_m=0.3)
+    assert m["center_deviation_m"]["mean"] == pytest.approx(0.30, abs=0.01)
+    assert m["center_deviation_m"]["max"] == pytest.approx(0.30, abs=0.01)
+    assert m["success"] is True
 
 
-def test_false_and_missed_detections() -> None:
-    # One correct (row 1), one false in the middle of row 2, row 2 and 3 ends missed.
-    dets = (EndRowDetection(1.0, *ENDS[0]), EndRowDetection(2.0, 10.0, WIDTH_M))
-    m = compute_metrics(_record(_serpentine(), endrow_detections=dets), _world())["endrow"]
-    assert (m["true_positives"], m["false_positives"], m["missed"]) == (1, 1, 2)
-    assert m["accuracy_pct"] == pytest.approx(25.0)  # eq. 4.1: 1 / (1 + 1 + 2)
-    assert m["precision_pct"] == pytest.approx(50.0)  # eq. 4.2: 1 / (1 + 1)
+@pytest.mark.parametrize("heading_deg", [0.0, 90.0, 180.0, 270.0])
+def test_straight_rows_at_any_heading(heading_deg: float) -> None:
+    m = _ideal({"heading_deg": heading_deg}, offset_m=-0.2)
+    assert m["success"] is True
+    assert m["center_deviation_m"]["mean"] == pytest.approx(0.2, abs=1e-9)
+    assert [t["to_row"] for t in m["turns"]] == [2, 3]
 
 
-def test_no_detection_gives_null_percentages_not_zero_division() -> None:
-    poses = _serpentine()[:50]  # stays in the first 2.5 m of row 1
-    m = compute_metrics(_record(poses), _world())
-    assert m["endrow"]["precision_pct"] is None
-    assert m["success"] is False
+def test_stopping_a_metre_short_of_a_row_end_is_incomplete_coverage() -> None:
+    world = make_world()
+    poses, _exits = serpentine(world)
+    # The last row driven to 1.0 m before its end, where the mission stops.
+    last = world.rows[2]
+    cut = np.flatnonzero(np.abs(poses[:, 1] - last.v_m) < 1e-9)  # row 3 (heading 0: v = y) samples
+    stop = cut[np.argmin(np.abs(poses[cut, 0] - (last.length_m - 1.0)))]
+    m = compute_metrics(record(poses[: stop + 1]), world)
+    assert (m["success"], m["failure_reason"]) == (False, "incomplete_coverage")
+    assert [r["covered"] for r in m["rows"]] == [True, True, False]
+    assert m["rows"][2]["reached_end"] is False
+
+
+def test_turning_a_metre_early_in_every_row_covers_none() -> None:
+    world = make_world()
+    poses, exits = serpentine(world, short_m=1.0, excursion_m=0.2)
+    m = compute_metrics(record(poses, endrow_detections=detections_at(poses, exits)), world)
     assert m["failure_reason"] == "incomplete_coverage"
+    assert m["rows_completed"] == 0
+    # 1.0 m early is just inside the 1.0 m end-of-row tolerance; see the 1.5 m test below.
+    assert m["endrow"]["true_positives"] == 3
 
 
-def test_collision_and_timeout_fail_the_run() -> None:
-    poses = _serpentine()
-    col = compute_metrics(_record(poses, collisions=(CollisionRecord(3.0, 5.0, 1.2),)), _world())
-    assert (col["success"], col["failure_reason"], col["collisions"]) == (False, "collision", 1)
-    tout = compute_metrics(_record(poses, ended_by=EndedBy.TIMEOUT), _world())
-    assert (tout["success"], tout["failure_reason"]) == (False, "timeout")
+def test_a_detection_one_and_a_half_metres_early_is_a_false_positive() -> None:
+    world = make_world()
+    poses, exits = serpentine(world)
+    early = exits[0] - round(1.5 / 0.05)
+    dets = detections_at(poses, [early, *exits[1:]])
+    m = compute_metrics(record(poses, endrow_detections=dets), world)["endrow"]
+    assert (m["true_positives"], m["false_positives"], m["missed"]) == (2, 1, 1)
+    assert m["accuracy_pct"] == pytest.approx(50.0)  # eq. 4.1: 2 / (2 + 1 + 1)
+    assert m["precision_pct"] == pytest.approx(100.0 * 2 / 3)  # eq. 4.2
 
 
-def test_row_lines_exact_detections_score_full_accuracy() -> None:
-    poses = _serpentine()
-    n = len(poses)
-    t = np.arange(n) * 0.1
-    row_of, _s = locate_rows(_world(), poses[:, :2])
-    sel = row_of == 1
-    k = int(sel.sum())
-    # Navigation frame `local` at the row entry (0, 0.1, 0.02 rad).
-    nav = np.tile([0.0, 0.1, 0.02], (k, 1))
-    c, s = math.cos(0.02), math.sin(0.02)
-
-    def wall_in_local(y_wall: float) -> tuple[float, float]:
-        pts = np.array([[0.0, y_wall], [LENGTH_M, y_wall]]) - [0.0, 0.1]
-        loc = pts @ np.array([[c, -s], [s, c]])
-        m_ = (loc[1, 1] - loc[0, 1]) / (loc[1, 0] - loc[0, 0])
-        return m_, loc[0, 1] - m_ * loc[0, 0]
-
-    left = np.tile(wall_in_local(WIDTH_M / 2), (k, 1))
-    right = np.tile(wall_in_local(-WIDTH_M / 2), (k, 1))
-    lines = RowLineSamples(t[sel], left, right, nav)
-    rl = compute_metrics(_record(poses, row_lines=lines), _world())["row_lines"]
-    assert rl["m"]["accuracy_pct"] == pytest.approx(100.0)
-    assert rl["q"]["accuracy_pct"] == pytest.approx(100.0)
-    assert rl["m"]["precision"] == pytest.approx(0.0, abs=1e-12)
-    assert rl["q"]["abs_error_m_mean"] == pytest.approx(0.0, abs=1e-9)
-    assert {(e["row"], e["wall"]) for e in rl["per_row"]} == {(1, "left"), (1, "right")}
-    # m_true = −tan(0.02) ≠ 0, so eq. 4.3 is reported.
-    assert rl["per_row"][0]["m"]["relative_error_eq43"] == pytest.approx(0.0, abs=1e-9)
+def test_leaving_the_allowed_area_is_left_field_at_that_sample() -> None:
+    world = make_world()  # headland 5 m
+    poses, _exits = serpentine(world, excursion_m=6.0)
+    m = compute_metrics(record(poses), world)
+    assert m["failure_reason"] == "left_field"
+    _s, beyond = _first_beyond(world, poses, 5.0)
+    assert m["failure_at"]["t_s"] == pytest.approx(beyond / 10.0)
 
 
-def test_row_lines_noisy_detections_precision_is_the_std() -> None:
-    rng = np.random.default_rng(0)
-    poses = _serpentine()
-    row_of, _s = locate_rows(_world(), poses[:, :2])
-    sel = row_of == 1
-    k = int(sel.sum())
-    t = (np.arange(len(poses)) * 0.1)[sel]
-    q_noise = rng.normal(0.0, 0.05, k)
-    left = np.column_stack([np.zeros(k), WIDTH_M / 2 + 0.1 + q_noise])  # biased by +0.1 m
-    right = np.full((k, 2), np.nan)
-    lines = RowLineSamples(t, left, right, np.zeros((k, 3)))
-    rl = compute_metrics(_record(poses, row_lines=lines), _world())["row_lines"]
-    entry = rl["per_row"][0]
-    assert entry["wall"] == "left"
-    assert entry["q"]["precision"] == pytest.approx(float(np.std(q_noise)), rel=1e-9)
-    assert entry["q"]["avg"] - entry["q"]["true"] == pytest.approx(0.1 + q_noise.mean())
-    assert entry["q"]["accuracy_pct"] == pytest.approx(
-        100 * (1 - abs(0.1 + q_noise.mean()) / (WIDTH_M / 2))
+def _first_beyond(world: object, poses: np.ndarray, head_m: float) -> tuple[np.ndarray, int]:
+    s, _v = world.frame.from_map(poses[:, :2])  # type: ignore[attr-defined]
+    far = np.flatnonzero((s > 20.0 + head_m) | (s < -head_m))
+    return s, int(far[0])
+
+
+def test_a_path_into_an_aligned_neighbouring_block_is_left_field() -> None:
+    world = make_world(neighbours=[{"side": "end", "gap_m": 4.0}])
+    # Row 1 driven on, straight through the 4 m headland into the next block.
+    s = np.arange(0.0, 30.0, 0.05)
+    on = np.column_stack([world.frame.to_map(s, 0.0), np.zeros_like(s)])
+    m = compute_metrics(record(on, rows_target=1), world)
+    assert m["failure_reason"] == "left_field"
+    assert m["failure_at"]["x_m"] == pytest.approx(24.0, abs=0.06)
+
+
+def test_entering_a_row_out_of_order_is_wrong_row() -> None:
+    world = make_world(vineyard={"rows": 4})
+    poses, _ = serpentine(world, rows=4)
+    # Rows 1, 2, then jump to row 4: drop row 3 and the turns around it.
+    row_of, _a = locate_rows(world, poses[:, :2])
+    keep = (row_of != 3) & ~((row_of == 0) & (np.cumsum(row_of == 3) > 0))
+    m = compute_metrics(record(poses[keep], rows_target=4), world)
+    assert m["failure_reason"] == "wrong_row"
+    assert m["failure_at"]["row_entered"] == 4
+
+
+def test_collision_and_timeout_and_tree_error_fail_the_run() -> None:
+    world = make_world()
+    poses, exits = serpentine(world)
+    dets = detections_at(poses, exits)
+    col = compute_metrics(
+        record(poses, endrow_detections=dets, collisions=(CollisionRecord(3.0, 5.0, 1.2),)), world
     )
-    # m_true = 0 in this frame: eq. 4.3 is undefined, reported as null.
-    assert entry["m"]["relative_error_eq43"] is None
+    assert (col["success"], col["failure_reason"], col["failure_at"]["t_s"]) == (
+        False,
+        "collision",
+        3.0,
+    )
+    tout = compute_metrics(record(poses, ended_by=EndedBy.TIMEOUT), world)
+    assert (tout["success"], tout["failure_reason"]) == (False, "timeout")
+    err = compute_metrics(record(poses, ended_by=EndedBy.ERROR, error="tree failed"), world)
+    assert (err["failure_reason"], err["error"]) == ("error", "tree failed")
+    assert {"collision", "left_field", "wrong_row", "error", "timeout"} <= set(FAILURE_REASONS)
+
+
+def test_no_detection_gives_null_percentages() -> None:
+    world = make_world()
+    poses, _ = serpentine(world)
+    m = compute_metrics(record(poses[:50]), world)
+    assert m["endrow"]["precision_pct"] is None
+    assert m["failure_reason"] == "incomplete_coverage"
+    assert m["path_length_m"] == pytest.approx(path_length_m(poses[:50, :2]))
+
+
+# ------------------------------------------------------------------ row lines
+SPACING = 2.8
+FACE = 2.8 / 2 - 0.25  # canopy face: plant line at ±1.4 m, half the 0.5 m band towards the row
+
+
+def _row1_lines(world: object, poses: np.ndarray, left_y: float, right_y: float) -> RowLineSamples:
+    """Lines y = left_y / right_y of map (row 1, heading 0) seen from `local` (0, 0.1, 0.02)."""
+    row_of, _a = locate_rows(world, poses[:, :2])  # type: ignore[arg-type]
+    sel = row_of == 1
+    k = int(sel.sum())
+    yaw = 0.02
+    c, s = math.cos(yaw), math.sin(yaw)
+
+    def in_local(y: float) -> tuple[float, float]:
+        pts = np.array([[0.0, y - 0.1], [20.0, y - 0.1]]) @ np.array([[c, -s], [s, c]])
+        m = (pts[1, 1] - pts[0, 1]) / (pts[1, 0] - pts[0, 0])
+        return m, pts[0, 1] - m * pts[0, 0]
+
+    t = (np.arange(len(poses)) / 10.0)[sel]
+    nav = np.tile([0.0, 0.1, yaw], (k, 1))
+    return RowLineSamples(
+        t, np.tile(in_local(left_y), (k, 1)), np.tile(in_local(right_y), (k, 1)), nav
+    )
+
+
+def test_row_lines_on_the_canopy_faces_score_zero_error() -> None:
+    world = make_world()
+    poses, _ = serpentine(world)
+    lines = _row1_lines(world, poses, FACE, -FACE)
+    rl = compute_metrics(record(poses, row_lines=lines), world)["row_lines"]
+    assert rl["m"]["accuracy_pct"] == pytest.approx(100.0)
+    assert rl["m"]["abs_error_deg_mean"] == pytest.approx(0.0, abs=1e-9)
+    assert rl["q"]["abs_error_m_mean"] == pytest.approx(0.0, abs=1e-9)
+    assert rl["lateral_error_m_mean"] == pytest.approx(0.0, abs=1e-9)
+    # The plant line lies 0.25 m behind the face the LiDAR sees.
+    assert rl["q_plant_line"]["abs_error_m_mean"] == pytest.approx(0.25 / math.cos(0.02), rel=1e-6)
+    assert rl["wrong_label_pct"] == 0.0
+    assert {(e["row"], e["wall"]) for e in rl["per_row"]} == {(1, "left"), (1, "right")}
+
+
+def test_swapped_or_duplicated_row_lines_are_wrong_labels() -> None:
+    world = make_world()
+    poses, _ = serpentine(world)
+    swapped = compute_metrics(
+        record(poses, row_lines=_row1_lines(world, poses, -FACE, FACE)), world
+    )["row_lines"]
+    assert swapped["wrong_label_pct"] == 100.0
+    assert swapped["q"]["abs_error_m_mean"] == pytest.approx(2 * FACE / math.cos(0.02), rel=1e-6)
+    doubled = compute_metrics(
+        record(poses, row_lines=_row1_lines(world, poses, FACE, FACE)), world
+    )["row_lines"]
+    assert doubled["wrong_label_pct"] == 50.0
+
+
+def test_row_lines_in_a_row_driven_backwards_swap_walls() -> None:
+    # Row 2 is driven from its end to its start: the robot's left wall is row 2's right one.
+    world = make_world()
+    poses, _ = serpentine(world)
+    row_of, _a = locate_rows(world, poses[:, :2])
+    sel = row_of == 2
+    k = int(sel.sum())
+    t = (np.arange(len(poses)) / 10.0)[sel]
+    nav = np.tile([20.0, SPACING, math.pi], (k, 1))  # `local` at row 2's entry, facing −x
+    left = np.tile([0.0, FACE], (k, 1))  # robot's left = lower y in map
+    right = np.tile([0.0, -FACE], (k, 1))
+    rl = compute_metrics(record(poses, row_lines=RowLineSamples(t, left, right, nav)), world)
+    assert rl["row_lines"]["wrong_label_pct"] == 0.0
+    assert rl["row_lines"]["q"]["abs_error_m_mean"] == pytest.approx(0.0, abs=1e-9)
+
+
+# ------------------------------------------------------------------ turns
+def test_turn_metrics_of_a_half_circle_turn() -> None:
+    world = make_world()
+    poses, _ = serpentine(world, excursion_m=1.5)
+    turns = compute_metrics(record(poses), world)["turns"]
+    assert [(t["from_row"], t["to_row"]) for t in turns] == [(1, 2), (2, 3)]
+    for t in turns:
+        assert t["completed"] is True
+        assert t["max_excursion_m"] == pytest.approx(1.5, abs=0.01)
+        assert t["inside_headland"] is True
+        assert t["heading_reversals"] == 0
+        assert t["loops"] == 0
+        assert 170.0 < t["rotation_deg"] < 200.0
+        # Ends of walls (posts at s = 20 on y = ±1.4, 4.2): the footprint passes 1.5 m beyond.
+        assert 0.9 < t["min_clearance_m"] < 1.6
+
+
+def test_heading_reversals_count_swings_back_beyond_the_threshold() -> None:
+    clean = np.linspace(0.0, math.pi, 50)
+    assert heading_reversals(clean, 0.15) == 0
+    overshoot = np.concatenate([np.linspace(0.0, 3.6, 40), np.linspace(3.6, math.pi, 10)])
+    assert heading_reversals(overshoot, 0.15) == 1
+    chatter = np.array([0.0, 0.3, 0.0, 0.3, 0.0, 0.3])
+    assert heading_reversals(chatter, 0.15) == 4
+    assert heading_reversals(chatter, 0.5) == 0
 
 
 def test_record_rejects_mismatched_arrays() -> None:
     with pytest.raises(RecordError, match="true_pose"):
-        _record(np.zeros((5, 3)), true_pose=np.zeros((4, 3)))
+        record(np.zeros((5, 3)), true_pose=np.zeros((4, 3)))
+
+
+def test_detection_beyond_every_target_row_is_false() -> None:
+    world = make_world()
+    poses, exits = serpentine(world)
+    dets = (*detections_at(poses, exits), EndRowDetection(99.0, 10.0, 11.2))
+    m = compute_metrics(record(poses, endrow_detections=dets), world)["endrow"]
+    assert (m["true_positives"], m["false_positives"]) == (3, 1)

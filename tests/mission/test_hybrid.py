@@ -7,14 +7,16 @@ from pathlib import Path
 
 import pytest
 
+import vinenav.world
 from vinenav.cli.main import main
 from vinenav.evaluation.metrics import compute_metrics
 from vinenav.evaluation.output import run_timed
 from vinenav.mission.config import GnssDegradedConfig
 from vinenav.mission.scenarios import degraded_gnss
 from vinenav.mission.spec import MissionSpec
-from vinenav.mission.stack import sim_config
+from vinenav.mission.stack import MissionStack, load_mission_world, sim_config
 from vinenav.sim.config import GnssConfig
+from vinenav.world import load_world
 
 
 def test_hybrid_under_degraded_gnss_covers_the_field(
@@ -36,8 +38,10 @@ def test_baseline_misses_the_row_end_under_degraded_gnss() -> None:
     spec = MissionSpec(algorithm="gnss", scenario="gnss_degraded", seed=0, rows=1, timeout_s=120)
     result = run_timed(spec)
     metrics = compute_metrics(result.record, result.world)
-    assert metrics["success"] is False
-    assert metrics["endrow"]["true_positives"] == 0
+    # The biased fix ends the row more than 1 m past its true end: a false detection,
+    # and the true end missed (with one row the mission then ends, the row covered).
+    endrow = metrics["endrow"]
+    assert (endrow["true_positives"], endrow["false_positives"], endrow["missed"]) == (0, 1, 1)
 
 
 def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:
@@ -58,6 +62,21 @@ def test_gnss_degraded_receiver_is_seeded_and_documented_defaults() -> None:
     assert 0.6 <= a.canopy_noise_std_m <= 1.5
     assert (a.canopy_bias_std_m, a.canopy_outage_duration_s) == (0.5, 4.0)
     assert a.canopy_recovery_s == 10.0
-    assert sim_config(MissionSpec(scenario="standard")).gnss == GnssConfig()
-    degraded = sim_config(MissionSpec(scenario="gnss_degraded", seed=3))
+    world = load_world(None)
+    assert sim_config(MissionSpec(scenario="standard"), world).gnss == GnssConfig()
+    degraded = sim_config(MissionSpec(scenario="gnss_degraded", seed=3), world)
     assert degraded.gnss == a
+
+
+THESIS_YAML = str(Path(vinenav.world.__file__).parent / "worlds" / "thesis.yaml")
+
+
+@pytest.mark.parametrize("world_file", [None, THESIS_YAML])
+def test_gnss_degraded_wins_over_a_world_files_gnss_keys(world_file: str | None) -> None:
+    # thesis.yaml spells out every default, canopy_noise_std_m: 0.0 included: the
+    # simulator a mission builds must still carry the scenario's degraded receiver.
+    spec = MissionSpec(scenario="gnss_degraded", seed=3, world_file=world_file)
+    stack = MissionStack(spec, load_mission_world(spec), 3)
+    expected = degraded_gnss(GnssConfig(), 3, GnssDegradedConfig())
+    assert stack.sim.config.gnss == expected
+    assert stack.sim.gnss.config.canopy_noise_std_m == expected.canopy_noise_std_m > 0.5

@@ -31,7 +31,7 @@ def test_standard_mission_covers_three_rows(algorithm: str, tmp_path: Path) -> N
     assert 60.0 <= metrics["path_length_m"] <= 85.0
     assert metrics["row_lines"]["m"]["abs_error_deg_mean"] <= 3.0
     # The files of a run, metrics.json last and complete.
-    assert json.loads((tmp_path / "metrics.json").read_text())["schema"] == 1
+    assert json.loads((tmp_path / "metrics.json").read_text())["schema"] == 2
     csv = (tmp_path / "trajectory.csv").read_text().splitlines()
     assert csv[0].startswith("t_s,true_x_m,true_y_m,true_yaw_rad,est_x_m")
     assert len(csv) == len(result.record) + 1

@@ -13,7 +13,7 @@ from vinenav.core.clock import Clock
 from vinenav.core.executor import Executor
 from vinenav.core.geometry import FloatArray, Pose2D
 from vinenav.core.tf import TfBuffer
-from vinenav.sim import SimConfig, Simulator, TfMode
+from vinenav.sim import SimConfig, Simulator, TfMode, resolve_sim_config
 from vinenav.world import World, WorldConfig
 
 
@@ -41,6 +41,8 @@ def make_rig(
     world = world or World.from_config(WorldConfig())
     bus, tf, clock = Bus(), TfBuffer(), Clock()
     executor = Executor(clock)
+    if config is not None:
+        config = resolve_sim_config(config, world.config)
     sim = Simulator(world, bus, tf, clock, config=config, seed=seed, tf_mode=tf_mode)
     sim.attach(executor)
     return Rig(world, bus, tf, clock, executor, sim)

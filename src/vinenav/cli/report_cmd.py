@@ -76,7 +76,7 @@ def _from_bag(bag: Path, worlds: list[World], out: str | None) -> int:
         raise ReportUsageError(
             f"the bag was recorded in world {record.world!r}: pass its file with --world"
         )
-    metrics = compute_metrics(record, world)
+    metrics = compute_metrics(record, world.with_layout_seed(record.layout_seed))
     print(json.dumps(json_safe(metrics), indent=2))
     if out is not None:
         atomic_write_json(Path(out), metrics)

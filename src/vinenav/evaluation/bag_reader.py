@@ -249,6 +249,7 @@ def _assemble(
             ended_by=ended_by,
             wall_time_s=float(info.get("wall_time_s", 0.0)),
             error=None if error is None else str(error),
+            layout_seed=None if info.get("layout_seed") is None else int(info["layout_seed"]),
         )
     except KeyError as err:
         raise BagError(f"run info lacks {err.args[0]!r}") from err
@@ -318,4 +319,5 @@ def run_info_of(record: RunRecord) -> dict[str, Any]:
         "error": record.error,
         "collisions": [[c.t_s, c.x_m, c.y_m] for c in record.collisions],
         "endrow_detections": [[d.t_s, d.x_m, d.y_m] for d in record.endrow_detections],
+        "layout_seed": record.layout_seed,
     }

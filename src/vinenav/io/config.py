@@ -80,23 +80,26 @@ def load_config(model: type[M], path: str | Path) -> M:
 
 
 def params_table(model: type[ConfigModel], *, prefix: str = "") -> str:
-    """A markdown table (name, default, description) of ``model``'s fields, nested flattened."""
+    """A markdown table (name, default, description) of ``model``'s fields, nested flattened.
+
+    Defaults are read from an instance (``model()``), so a nested config whose
+    parent gives it other defaults than its own class (the navigator's global
+    costmap) shows the values a user actually gets.
+    """
     rows = ["| parameter | default | description |", "| --- | --- | --- |"]
-    rows.extend(_rows(model, prefix))
+    rows.extend(_rows(model(), prefix))
     return "\n".join(rows)
 
 
-def _rows(model: type[ConfigModel], prefix: str) -> list[str]:
+def _rows(instance: ConfigModel, prefix: str) -> list[str]:
     out: list[str] = []
-    for name, field in model.model_fields.items():
-        annotation = field.annotation
+    for name, field in type(instance).model_fields.items():
+        value = getattr(instance, name)
         full = f"{prefix}{name}"
-        if isinstance(annotation, type) and issubclass(annotation, ConfigModel):
-            out.extend(_rows(annotation, f"{full}."))
+        if isinstance(value, ConfigModel):
+            out.extend(_rows(value, f"{full}."))
             continue
-        default = field.get_default(call_default_factory=True)
-        if isinstance(default, BaseModel):
-            default = default.model_dump()
+        default = value.model_dump() if isinstance(value, BaseModel) else value
         desc = (field.description or "").replace("|", "\\|")
         out.append(f"| `{full}` | `{default!r}` | {desc} |")
     return out

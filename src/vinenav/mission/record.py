@@ -42,7 +42,11 @@ class EndedBy(StrEnum):
     TIMEOUT = "timeout"
     """The sim-time budget ran out."""
     ERROR = "error"
-    """The stack raised, or the main BT returned FAILURE."""
+    """The stack raised, or the main BT returned FAILURE without ending the mission."""
+    LEFT_FIELD = "left_field"
+    """The operator stopped the robot: it left the allowed area (mission.operator)."""
+    WRONG_ROW = "wrong_row"
+    """The operator stopped the robot: it entered a row out of mission order."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +125,8 @@ class RunRecord:
     ended_by: EndedBy = EndedBy.MISSION_COMPLETE
     wall_time_s: float = 0.0
     error: str | None = None
+    layout_seed: int | None = None
+    """The world's layout seed when it differs from the world file's (``--layout-seed``)."""
 
     def __post_init__(self) -> None:
         n = len(self.t_s)

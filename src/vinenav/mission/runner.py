@@ -7,7 +7,10 @@
              50  main BT (10 Hz, §4.2.2)      90  probe: truth, estimate, mode, row lines
 
 The mission ends when the main BT's end-of-mission condition fires (``/end_of_mission``
-true), at the first collision, or when the sim-time budget runs out; the main tree
+true), when the main BT returns FAILURE otherwise (an error naming the failing node),
+at the first collision, when the operator stops the robot
+(:mod:`~vinenav.mission.operator`: it left the field or entered a row out of
+order), or when the sim-time budget runs out; the main tree
 is then halted (which cancels the navigation goal) and a zero ``/cmd_vel`` stops the
 robot. The wiring is :mod:`~vinenav.mission.stack`, the record's probe
 :mod:`~vinenav.mission.probe`, the rates and budget :class:`MissionConfig`.
@@ -22,10 +25,11 @@ from typing import Any
 
 from vinenav.behaviors import END_OF_MISSION_TOPIC
 from vinenav.bt.node import Status
-from vinenav.bt.tree import TickRecord
+from vinenav.bt.tree import BtTree, TickRecord
 from vinenav.core.executor import TaskTime
 from vinenav.core.messages import Bool, String, Twist
 from vinenav.io.recorder import Recorder
+from vinenav.mission.operator import OperatorWatch
 from vinenav.mission.probe import RunProbe
 from vinenav.mission.record import CollisionRecord, EndedBy, RunRecord
 from vinenav.mission.scenarios import TeleopWindow, teleop_plan
@@ -47,6 +51,16 @@ def trace_json(record: TickRecord) -> str:
     """
     changes = [[c.node_path, c.previous.name, c.current.name] for c in record.changes]
     return json.dumps({"tick": record.tick, "t_s": record.t_s, "changes": changes})
+
+
+def failing_node(tree: BtTree) -> str:
+    """Path of the node whose FAILURE made the root fail: the last failed child, down to a leaf."""
+    node: Any = tree.root
+    while True:
+        failed = [c for c in node.children if c.status is Status.FAILURE]
+        if not failed:
+            return str(getattr(node, "node_path", node.name))
+        node = failed[-1]
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,6 +104,7 @@ class _Mission:
         self.sim = self.stack.sim
         self.tree = self.stack.tree
         self.probe = RunProbe()
+        self.operator = OperatorWatch(world, self.rows)
         self.ended_by: EndedBy | None = None
         self.error: str | None = None
         self.recorder: Recorder | None = None
@@ -124,9 +139,14 @@ class _Mission:
         ):
             self.bus.publish(BT_TRACE_TOPIC, String(trace_json(trace[-1])))
         self.bus.publish(MODE_TOPIC, String("inrow" if self._inrow() else "endrow"))
+        if status is not Status.FAILURE:
+            return
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
-        if status is Status.FAILURE and end is not None and end.data:
+        if end is not None and end.data:
             self.ended_by = EndedBy.MISSION_COMPLETE
+        else:
+            self.ended_by = EndedBy.ERROR
+            self.error = f"main tree returned FAILURE at {failing_node(self.tree)}"
 
     def _observe(self, now_s: float) -> None:
         truth = self.sim.ground_truth
@@ -138,6 +158,9 @@ class _Mission:
         self._schedule_teleop(now_s)
         if self.sim.collisions and self.ended_by is None:
             self.ended_by = EndedBy.COLLISION
+        stop = self.operator.check(truth.x_m, truth.y_m)
+        if stop is not None and self.ended_by is None:
+            self.ended_by = EndedBy(stop)
 
     def _schedule_teleop(self, now_s: float) -> None:
         for w in self.teleop:
@@ -199,6 +222,7 @@ class _Mission:
             collisions=tuple(CollisionRecord(c.t_s, c.x_m, c.y_m) for c in self.sim.collisions),
             ended_by=self.ended_by or EndedBy.ERROR,
             error=self.error,
+            layout_seed=self.spec.layout_seed,
         )
 
 

@@ -43,6 +43,13 @@ class MissionSpec(ConfigModel):
         None, description="world YAML file; None = the built-in thesis world (§4.2.2)"
     )
     seed: int = Field(0, ge=0, le=2**31 - 1, description="simulator and scenario seed")
+    layout_seed: int | None = Field(
+        None,
+        ge=0,
+        le=2**31 - 1,
+        description="the world's layout randomness (jitter, canopy, missing plants; its "
+        "parameters unchanged); None = the world file's own seed",
+    )
     rows: int | None = Field(
         None, ge=1, le=1000, description="rows to cover; None = every row of the world (§4.2.2)"
     )

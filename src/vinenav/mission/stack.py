@@ -33,7 +33,7 @@ from vinenav.mission.scenarios import degraded_gnss, start_config
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
 from vinenav.perception import PerceptionConfig
-from vinenav.sim import SimConfig, Simulator
+from vinenav.sim import SimConfig, Simulator, resolve_sim_config
 from vinenav.world import World, WorldConfig
 
 #: Algorithm → the frame its main tree navigates in.
@@ -41,8 +41,10 @@ NAV_FRAME = {"gnss": "map", "lidar": "local", "hybrid": "local"}
 
 
 def load_mission_world(spec: MissionSpec) -> World:
-    """The world of ``spec`` with the scenario's start applied; bad files raise."""
+    """The world of ``spec``: its layout seed and the scenario's start applied; bad files raise."""
     cfg = WorldConfig() if spec.world_file is None else load_config(WorldConfig, spec.world_file)
+    if spec.layout_seed is not None:
+        cfg = cfg.model_copy(update={"seed": spec.layout_seed})
     cfg = start_config(
         cfg,
         spec.scenario,
@@ -135,12 +137,17 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
     return default.model_copy(update={"end_of_row": end})
 
 
-def mission_waypoints(world: World) -> WaypointList:
-    """The world's row entries and exits as the GPSChecker's waypoint service."""
+def mission_waypoints(world: World, rows: int) -> WaypointList:
+    """The entries and exits of the mission's ``rows`` rows as the GPSChecker's service.
+
+    Only the rows to cover, as the user's waypoints file would hold: the baseline's
+    mission ends at the last target row's exit, not after turning into the next row.
+    """
     return WaypointList(
         tuple(
             GnssWaypoint(w.row, w.kind, w.point.latitude_deg, w.point.longitude_deg)
             for w in world.mission_waypoints()
+            if w.row <= rows
         )
     )
 
@@ -170,9 +177,14 @@ def initial_blackboard(tree: BtTree, rows: int) -> None:
         bb.set(key, value)
 
 
-def sim_config(spec: MissionSpec) -> SimConfig:
-    """The simulator's config for the spec's scenario (``gnss_degraded``: its receiver)."""
-    cfg = SimConfig()
+def sim_config(spec: MissionSpec, world: World) -> SimConfig:
+    """The simulator's final config: defaults, the world file's keys, then the scenario's.
+
+    ``gnss_degraded`` replaces the receiver's canopy model after the world file's
+    ``gnss:`` keys are applied, so a world file (even one that spells out the
+    defaults, like the packaged ``thesis.yaml``) cannot cancel the scenario.
+    """
+    cfg = resolve_sim_config(SimConfig(), world.config)
     if spec.scenario != "gnss_degraded":
         return cfg
     gnss = degraded_gnss(cfg.gnss, spec.seed, spec.config.gnss_degraded)
@@ -185,12 +197,13 @@ class MissionStack:
     def __init__(self, spec: MissionSpec, world: World, rows: int) -> None:
         self.spec = spec
         self.world = world
+        self.rows = rows
         self.clock = Clock()
         self.bus = Bus()
         self.tf = TfBuffer()
         self.executor = Executor(self.clock)
         self.sim = Simulator(
-            world, self.bus, self.tf, self.clock, config=sim_config(spec), seed=spec.seed
+            world, self.bus, self.tf, self.clock, config=sim_config(spec, world), seed=spec.seed
         )
         self.nav_frame = NAV_FRAME[spec.algorithm]
         use_gnss = self.nav_frame == "map"
@@ -215,7 +228,7 @@ class MissionStack:
             self.bus,
             self.tf,
             self.navigator,
-            mission_waypoints(self.world),
+            mission_waypoints(self.world, self.rows),
             mission_perception_config(self.spec.config),
         )
         self.tree.setup(context)

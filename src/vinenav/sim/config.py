@@ -1,7 +1,8 @@
 """Simulator configuration: the Jackal, its sensors and their noise (DESIGN.md §4).
 
 The world file's ``gnss:`` and ``lidar:`` sections override the matching fields
-here for the keys the file sets explicitly (:func:`resolve_sim_config`).
+here for the keys the file sets explicitly (:func:`resolve_sim_config`); a scenario
+that changes the receiver (``gnss_degraded``) is applied after them, so it wins.
 """
 
 from __future__ import annotations

@@ -75,7 +75,11 @@ class Simulator:
         self.bus = bus
         self.tf = tf
         self.clock = clock
-        self.config = resolve_sim_config(config or SimConfig(), world.config)
+        # Given a config, it is final (the caller applied the world file's keys, e.g.
+        # MissionStack before its scenario); without one, the defaults and the world's.
+        self.config = (
+            config if config is not None else resolve_sim_config(SimConfig(), world.config)
+        )
         self.seed = seed
         self.tf_mode: TfMode = tf_mode
 

@@ -15,6 +15,7 @@ footprint width (0.430 m, DESIGN.md §4)::
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 from pydantic import Field, model_validator
 
@@ -147,6 +148,32 @@ class LidarWorldConfig(ConfigModel):
     noise_std_m: float = Field(0.01, ge=0.0, le=1.0, description="m, range noise σ")
 
 
+NeighbourSide = Literal["end", "start", "left", "right"]
+
+
+class NeighbourConfig(ConfigModel):
+    """A neighbouring vine block (another field the robot must not enter).
+
+    ``end``/``start``: beyond our rows' ends / starts, across a gap of ``gap_m`` of
+    open ground; ``aligned`` rows continue ours (same lateral positions), otherwise
+    they are shifted by half a row spacing. ``left``/``right``: beside our outermost
+    wall (left = the side rows 2..N lie on), ``gap_m`` from it; ``aligned`` blocks
+    span the same stretch of ground along the rows, otherwise they are shifted by a
+    quarter of their length. The block has the same plants, canopy and curvature as
+    ours (``vineyard``), ``rows`` corridors and no extra walls.
+    """
+
+    side: NeighbourSide = Field(description="end | start | left | right of our block")
+    gap_m: float = Field(4.0, ge=0.5, le=200.0, description="m, open ground between the two blocks")
+    rows: int | None = Field(
+        None, ge=1, le=200, description="corridors of the block; None = as many as ours"
+    )
+    row_length_m: float | None = Field(
+        None, gt=0.0, le=2000.0, description="m, its row length; None = ours"
+    )
+    aligned: bool = Field(True, description="rows in line with ours (see the class docstring)")
+
+
 class WorldConfig(ConfigModel):
     """A vineyard world file (issue 2 schema)."""
 
@@ -155,6 +182,9 @@ class WorldConfig(ConfigModel):
     origin: OriginConfig = Field(default_factory=OriginConfig, description="map (0, 0) in WGS84")
     vineyard: VineyardConfig = Field(default_factory=VineyardConfig, description="row layout")
     obstacles: tuple[ObstacleConfig, ...] = Field((), description="extra round obstacles in map")
+    neighbours: tuple[NeighbourConfig, ...] = Field(
+        (), description="neighbouring vine blocks (fields the robot must not enter)"
+    )
     start: StartConfig = Field(default_factory=StartConfig, description="robot spawn pose")
     gnss: GnssWorldConfig = Field(default_factory=GnssWorldConfig, description="GNSS quality")
     lidar: LidarWorldConfig = Field(default_factory=LidarWorldConfig, description="LiDAR")
@@ -175,4 +205,23 @@ class WorldConfig(ConfigModel):
                 f"start.distance_into_row_m {self.start.distance_into_row_m} is outside"
                 f" [-headland_m, row_length_m] = [{-v.headland_m}, {v.row_length_m}]"
             )
+        self._check_neighbours()
         return self
+
+    def _check_neighbours(self) -> None:
+        v = self.vineyard
+        kappa = abs(v.curvature_1pm)
+        span_m = v.row_length_m
+        reach_m = (v.rows + v.extra_walls) * v.row_spacing_m
+        for i, n in enumerate(self.neighbours):
+            length = n.row_length_m if n.row_length_m is not None else v.row_length_m
+            rows = n.rows if n.rows is not None else v.rows
+            if n.side in ("end", "start"):
+                span_m += n.gap_m + length
+            else:
+                reach_m += n.gap_m + rows * v.row_spacing_m
+            if kappa > 0.0 and (kappa * reach_m >= 0.9 or kappa * span_m > math.pi):
+                raise ValueError(
+                    f"neighbours[{i}] ({n.side}): with curvature_1pm {v.curvature_1pm} the"
+                    " blocks would bend more than 180° or past the centre of the curve"
+                )

@@ -30,7 +30,6 @@ import numpy as np
 
 from vinenav.core.geometry import FloatArray
 from vinenav.world.config import VineyardConfig
-from vinenav.world.frame import RowFrame
 
 #: Radius (m) of the trellis posts (round wooden posts of ~8 cm).
 POST_RADIUS_M = 0.04
@@ -53,9 +52,15 @@ class CircleKind(IntEnum):
 
 @dataclass(frozen=True, slots=True)
 class WallCircles:
-    """The circles of one wall: (N, 3) x_m, y_m, radius_m in map, and their kinds."""
+    """The circles of one wall in row coordinates: centres (s_m, v_m), radii and kinds.
 
-    circles: FloatArray
+    ``s_m`` is measured like the :class:`RowFrame`'s ``s`` (arc length along row 1's
+    centre line) from the wall's own start; the caller places the wall.
+    """
+
+    s_m: FloatArray
+    v_m: FloatArray
+    radius_m: FloatArray
     kinds: np.ndarray
 
 
@@ -72,11 +77,15 @@ def wall_offsets_m(vineyard: VineyardConfig) -> FloatArray:
 
 
 def generate_wall(
-    frame: RowFrame, vineyard: VineyardConfig, v_m: float, rng: np.random.Generator
+    length_m: float,
+    curvature_1pm: float,
+    vineyard: VineyardConfig,
+    v_m: float,
+    rng: np.random.Generator,
 ) -> WallCircles:
-    """The circles of the wall at lateral offset ``v_m``."""
-    scale = 1.0 - frame.curvature_1pm * v_m
-    wall_length_m = frame.length_m * scale
+    """The circles of a wall at lateral offset ``v_m`` over ``s`` ∈ [0, ``length_m``]."""
+    scale = 1.0 - curvature_1pm * v_m
+    wall_length_m = length_m * scale
     ps = vineyard.plant_spacing_m
     n_plants = int(np.floor(wall_length_m / ps + 1e-9)) + 1
     plant_l = np.arange(n_plants, dtype=np.float64) * ps
@@ -121,6 +130,4 @@ def generate_wall(
             np.full(len(post_l), CircleKind.POST, dtype=np.int8),
         ]
     )
-    xy = frame.to_map(along, offset)
-    circles = np.column_stack([xy, radii]) if len(radii) else np.zeros((0, 3))
-    return WallCircles(circles, kinds)
+    return WallCircles(along, offset, radii, kinds)

@@ -30,14 +30,27 @@ import numpy as np
 from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
 from vinenav.core.geometry import FloatArray, Pose2D, wrap_angle
 from vinenav.io.config import load_config
+from vinenav.world.blocks import Block, neighbour_block
 from vinenav.world.config import WorldConfig
 from vinenav.world.frame import RowFrame
-from vinenav.world.layout import CircleKind, generate_wall, wall_offsets_m
+from vinenav.world.layout import CircleKind, WallCircles, generate_wall, wall_offsets_m
 
 #: Angular step (rad) between centre-line samples of curved rows.
 _ARC_STEP_RAD = 0.01
 
 WaypointKind = Literal["start", "end"]
+
+
+#: ``circle_walls`` value of the circles of a neighbouring block.
+NEIGHBOUR_WALL = -2
+
+
+def _circles(frame: RowFrame, wall: WallCircles, s0_m: float) -> FloatArray:
+    """(N, 3) x_m, y_m, radius_m in map of a wall generated from ``s = s0_m``."""
+    if not len(wall.radius_m):
+        return np.zeros((0, 3))
+    s = wall.s_m if s0_m == 0.0 else wall.s_m + s0_m
+    return np.column_stack([frame.to_map(s, wall.v_m), wall.radius_m])
 
 
 def _line_s(frame: RowFrame) -> FloatArray:
@@ -129,6 +142,7 @@ class World:
         rows: list[Row],
         walls: list[Wall],
         frame: RowFrame,
+        blocks: list[Block],
     ) -> None:
         self.config = config
         self.circles = circles
@@ -137,6 +151,8 @@ class World:
         self.rows = rows
         self.walls = walls
         self.frame = frame
+        self.blocks = blocks
+        """Our block (index 0) and the neighbours (world file ``neighbours:``)."""
         for array in (circles, circle_kinds, circle_walls):
             array.setflags(write=False)
 
@@ -164,11 +180,21 @@ class World:
         walls: list[Wall] = []
         line_s = _line_s(frame)
         for index, v_m in enumerate(offsets):
-            generated = generate_wall(frame, v, float(v_m), rng)
-            parts_c.append(generated.circles)
+            generated = generate_wall(frame.length_m, frame.curvature_1pm, v, float(v_m), rng)
+            parts_c.append(_circles(frame, generated, 0.0))
             parts_k.append(generated.kinds)
             parts_w.append(np.full(len(generated.kinds), index, dtype=np.int32))
             walls.append(Wall(index, float(v_m), frame.to_map(line_s, float(v_m))))
+        ours = Block(0, 0.0, frame.length_m, np.asarray(offsets, dtype=np.float64))
+        blocks = [ours]
+        for n, neighbour in enumerate(config.neighbours, start=1):
+            block = neighbour_block(n, neighbour, ours, v)
+            blocks.append(block)
+            for v_m in block.wall_v_m:
+                generated = generate_wall(block.length_m, frame.curvature_1pm, v, float(v_m), rng)
+                parts_c.append(_circles(frame, generated, block.s_min_m))
+                parts_k.append(generated.kinds)
+                parts_w.append(np.full(len(generated.kinds), NEIGHBOUR_WALL, dtype=np.int32))
         if config.obstacles:
             obstacles = np.array([[o.x_m, o.y_m, o.radius_m] for o in config.obstacles])
             parts_c.append(obstacles)
@@ -202,7 +228,14 @@ class World:
             rows,
             walls,
             frame,
+            blocks,
         )
+
+    def with_layout_seed(self, seed: int | None) -> World:
+        """This world with another layout seed (None or its own: itself)."""
+        if seed is None or seed == self.config.seed:
+            return self
+        return World.from_config(self.config.model_copy(update={"seed": seed}))
 
     def row(self, index: int) -> Row:
         """Row ``index`` (1-based)."""
@@ -248,10 +281,12 @@ class World:
         return self.frame.from_map(points)
 
     def in_vine_block(self, points: FloatArray) -> np.ndarray:
-        """True for map points (N, 2) between the row ends and the outermost walls."""
+        """True for map points (N, 2) inside a vine block (ours or a neighbour, under canopy)."""
         s, v = self.frame.from_map(points)
-        lo, hi = self.walls[0].v_m, self.walls[-1].v_m
-        return np.asarray((s >= 0.0) & (s <= self.frame.length_m) & (v >= lo) & (v <= hi))
+        inside = self.blocks[0].contains(s, v)
+        for block in self.blocks[1:]:
+            inside |= block.contains(s, v)
+        return inside
 
     def bounds(self) -> tuple[float, float, float, float]:
         """(xmin, ymin, xmax, ymax) in map of every circle and the headlands around them."""

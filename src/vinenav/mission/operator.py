@@ -1,0 +1,94 @@
+"""The operator: stops a run the way a person at the field edge would (issue 11).
+
+Outside the stack (it reads ground truth, which the stack never sees), like an
+operator with an emergency stop, it ends the run at once when the robot
+
+- leaves the *allowed area* — the vine block grown by its headland at the row ends
+  and by one row spacing at the sides, less any neighbouring block
+  (:meth:`~vinenav.world.truth.FieldTruth.allowed`): ``left_field``;
+- enters a row out of mission order — any row but the one it is in or the next
+  target (serpentine order 1, 2, …, N): ``wrong_row``.
+
+The same :class:`RowOrder` state machine scores a record afterwards
+(:func:`first_violation`), so a live stop and the metrics of the record agree on
+the sample where it happened.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from vinenav.core.geometry import FloatArray
+from vinenav.world.model import World
+from vinenav.world.truth import FieldTruth, Location
+
+ViolationKind = Literal["left_field", "wrong_row"]
+
+
+@dataclass(frozen=True, slots=True)
+class Violation:
+    """Where a run broke the operator's rules: sample index, reason, and the row entered."""
+
+    index: int
+    kind: ViolationKind
+    row: int | None = None
+    """For ``wrong_row``: the corridor entered (row index, ≤ 0 or > rows beyond the rows)."""
+
+
+class RowOrder:
+    """Rows 1..``rows_target`` in order: the current one, or the next, and no other."""
+
+    def __init__(self, rows_target: int) -> None:
+        self.rows_target = rows_target
+        self.current = 1
+
+    def visit(self, corridor: int) -> bool:
+        """The robot is in-row in ``corridor``: True when that is in order (then advance)."""
+        if corridor == self.current:
+            return True
+        if corridor == self.current + 1 and corridor <= self.rows_target:
+            self.current = corridor
+            return True
+        return False
+
+
+def _check(loc: Location, allowed: np.ndarray, order: RowOrder, i: int) -> Violation | None:
+    if not bool(allowed[i]):
+        return Violation(i, "left_field")
+    if bool(loc.in_block[i]) and not order.visit(int(loc.corridor[i])):
+        return Violation(i, "wrong_row", int(loc.corridor[i]))
+    return None
+
+
+def first_violation(world: World, xy: FloatArray, rows_target: int) -> Violation | None:
+    """The first sample of a true path (N, 2) that an operator would stop, or None."""
+    truth = FieldTruth(world)
+    loc = truth.locate(xy)
+    allowed = truth.allowed(loc)
+    order = RowOrder(rows_target)
+    # Only samples that leave the area or change corridor can break a rule.
+    corridor = np.where(loc.in_block, loc.corridor, np.iinfo(np.int64).min)
+    changed = np.ones(len(corridor), dtype=bool)
+    changed[1:] = corridor[1:] != corridor[:-1]
+    for i in np.flatnonzero(changed | ~allowed):
+        found = _check(loc, allowed, order, int(i))
+        if found is not None:
+            return found
+    return None
+
+
+class OperatorWatch:
+    """The live operator: :meth:`check` each probe sample of the true position."""
+
+    def __init__(self, world: World, rows_target: int) -> None:
+        self.truth = FieldTruth(world)
+        self.order = RowOrder(rows_target)
+
+    def check(self, x_m: float, y_m: float) -> ViolationKind | None:
+        """The rule the robot at (x_m, y_m) breaks now, or None."""
+        loc = self.truth.locate(np.array([[x_m, y_m]]))
+        found = _check(loc, self.truth.allowed(loc), self.order, 0)
+        return None if found is None else found.kind

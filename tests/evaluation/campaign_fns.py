@@ -8,6 +8,7 @@ tests can count how often each run was executed.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from pathlib import Path
@@ -16,7 +17,9 @@ from typing import Any
 from tests.evaluation.scripted import scripted_record
 from vinenav.evaluation.atomic import atomic_write_json, atomic_write_text
 from vinenav.evaluation.campaign import RunSpec
+from vinenav.evaluation.campaign_runs import mission_spec
 from vinenav.evaluation.metrics import compute_metrics
+from vinenav.mission.stack import load_mission_world
 from vinenav.world import load_world
 
 
@@ -65,3 +68,20 @@ def crashing_run(spec: RunSpec) -> dict[str, Any]:
         _log_call(spec)
         os._exit(3)
     return scripted_run(spec)
+
+
+def layout_run(spec: RunSpec) -> dict[str, Any]:
+    """Loads the world a mission of this spec would run in; records its plants' digest."""
+    world = load_mission_world(mission_spec(spec))
+    metrics = {
+        "schema": 2,
+        "algorithm": spec.algorithm,
+        "scenario": spec.scenario,
+        "world": spec.world_name,
+        "seed": spec.seed,
+        "layout_seed": world.config.seed,
+        "success": True,
+        "plants": hashlib.sha1(world.circles.tobytes()).hexdigest(),
+    }
+    atomic_write_json(Path(spec.run_dir) / "metrics.json", metrics)
+    return metrics

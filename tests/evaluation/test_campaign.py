@@ -225,3 +225,78 @@ def test_progress_bar_shows_done_total_and_failures(tmp_path: Path, tiny_world: 
     assert "4/4" in text
     assert "failed: 2" in text
     assert "ETA" in text
+
+
+@pytest.mark.parametrize("fixed", [False, True])
+def test_each_seed_runs_its_own_layout_unless_fixed(
+    tmp_path: Path, tiny_world: Path, fixed: bool
+) -> None:
+    out = tmp_path / "camp"
+    cfg = _cfg(
+        out,
+        tiny_world,
+        algorithms=("lidar",),
+        runs=3,
+        jobs=1,
+        fixed_layout=fixed,
+        run_fn=campaign_fns.layout_run,
+    )
+    run_campaign(cfg)
+    runs = [json.loads(p.read_text()) for p in sorted(out.rglob("metrics.json"))]
+    plants = {m["plants"] for m in runs}
+    layouts = sorted(m["layout_seed"] for m in runs)
+    if fixed:
+        assert len(plants) == 1
+        assert layouts == [0, 0, 0]
+    else:
+        assert len(plants) == 3  # three vineyards: the plants stand elsewhere in each
+        assert layouts == [0, 1, 2]  # world seed 0 + run seeds 0, 1, 2
+    build_report(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["groups"][0]["layouts"] == sorted(set(layouts))
+    assert json.loads((out / "campaign.json").read_text())["fixed_layout"] is fixed
+
+
+def test_workers_exit_when_the_campaign_is_killed(tmp_path: Path, tiny_world: Path) -> None:
+    out = tmp_path / "camp"
+    script = textwrap.dedent(
+        f"""
+        import os, sys
+        from pathlib import Path
+        from tests.evaluation import campaign_fns
+        from vinenav.evaluation.campaign import CampaignConfig, run_campaign
+        run_campaign(CampaignConfig(
+            out_dir=Path({str(out)!r}), algorithms=("gnss", "lidar"), scenarios=("standard",),
+            runs=20, world_files=(Path({str(tiny_world)!r}),), jobs=2,
+            run_fn=campaign_fns.slow_run))
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+    deadline = time.monotonic() + 60.0
+    while len(_calls(out)) < 2:
+        assert proc.poll() is None, "campaign ended before it could be killed"
+        assert time.monotonic() < deadline, "no run started"
+        time.sleep(0.05)
+    workers = {int(line.split()[1]) for line in (out / "calls.log").read_text().splitlines()}
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 10.0
+    alive = set(workers)
+    while alive and time.monotonic() < deadline:
+        alive = {pid for pid in alive if _alive(pid)}
+        time.sleep(0.1)
+    for pid in alive:  # do not leave them behind, whatever the outcome
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"workers {sorted(alive)} outlived their campaign"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            return f.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False

@@ -89,3 +89,29 @@ def test_profile_tells_where_the_cpu_time_went_and_a_plain_rerun_drops_it(
     assert profile["real_time_factor_cpu"] > 1.0
     assert main(argv) == 0  # the same directory, not profiled: no stale profile left
     assert not (out / "profile.json").exists()
+
+
+@pytest.mark.parametrize("command", ["run", "campaign"])
+def test_unwritable_out_is_one_line_exit_2(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert _exit_code([command, "--out", str(blocker / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("vinenav: error: ")
+    assert "cannot write there" in err
+    assert len(err.splitlines()) == 1
+
+
+def test_layout_seed_changes_the_plants_not_the_parameters(tmp_path: Path) -> None:
+    from vinenav.mission.spec import MissionSpec
+    from vinenav.mission.stack import load_mission_world
+
+    base = load_mission_world(MissionSpec())
+    other = load_mission_world(MissionSpec(layout_seed=5))
+    assert other.config.vineyard == base.config.vineyard
+    assert other.circles.shape != base.circles.shape or not (other.circles == base.circles).all()
+    assert (
+        load_mission_world(MissionSpec(layout_seed=0)).circles.tobytes() == base.circles.tobytes()
+    )

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.campaign import (
     ALGORITHMS,
     KNOWN_ALGORITHMS,
@@ -76,6 +77,12 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--retry-failed", action="store_true", help="redo finished runs that failed or raised"
     )
+    p.add_argument(
+        "--fixed-layout",
+        action="store_true",
+        help="run every seed in the world file's own layout (default: each seed draws its "
+        "own jitter, canopy and missing plants, layout seed = world seed + run seed)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -83,7 +90,7 @@ def _run(args: argparse.Namespace) -> int:
     worlds: tuple[Path | None, ...] = (None,)
     if args.world:
         worlds = tuple(Path(f) for group in args.world for f in group)
-    out = Path(args.out)
+    out = writable_dir(args.out)
     cfg = CampaignConfig(
         out_dir=out,
         algorithms=tuple(args.algorithms),
@@ -96,6 +103,7 @@ def _run(args: argparse.Namespace) -> int:
         rows=args.rows,
         speed_mps=args.speed,
         retry_failed=args.retry_failed,
+        fixed_layout=args.fixed_layout,
     )
     sink: ProgressSink = RichProgress() if sys.stderr.isatty() else LineProgress(sys.stderr)
     start = time.perf_counter()  # wall time of the campaign, for the user only

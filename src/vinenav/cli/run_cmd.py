@@ -34,6 +34,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("--scenario", choices=SCENARIOS, default="standard", help="default: standard")
     p.add_argument("--world", metavar="FILE", help="world YAML file (default: the thesis world)")
     p.add_argument("--seed", type=int, default=0, help="simulator and scenario seed (default 0)")
+    p.add_argument(
+        "--layout-seed",
+        type=int,
+        metavar="N",
+        help="draw the world's jitter, canopy and missing plants from N (its parameters "
+        "unchanged; default: the world file's seed)",
+    )
     p.add_argument("--rows", type=int, help="rows to cover (default: every row of the world)")
     p.add_argument("--speed", type=float, metavar="M_S", help="desired speed, m/s (default 0.5)")
     p.add_argument("--tree", metavar="FILE", help="main BT XML (default: packaged main tree)")
@@ -62,6 +69,7 @@ def _spec(args: argparse.Namespace, out_dir: Path) -> MissionSpec:
         "scenario": args.scenario,
         "world_file": args.world,
         "seed": args.seed,
+        "layout_seed": args.layout_seed,
         "rows": args.rows,
         "speed_mps": args.speed,
         "tree_file": args.tree,
@@ -95,6 +103,7 @@ class _ProgressLine:
 
 def run(args: argparse.Namespace) -> int:
     """Run the mission; print the outcome and where its files are."""
+    from vinenav.evaluation.atomic import writable_dir
     from vinenav.evaluation.output import run_timed, write_run
 
     label = f"{args.algorithm}-{args.scenario}-{args.seed}"
@@ -104,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
         from vinenav.core.errors import VinenavError
 
         raise VinenavError(f"{spec.record_dir} exists already; choose another --out")
+    writable_dir(out_dir)
     line = _ProgressLine(sys.stdout.isatty())
     try:
         result = run_timed(spec, progress=line, profile=args.profile)

@@ -14,6 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from vinenav.core.errors import VinenavError
+
 
 def temp_path(path: Path) -> Path:
     """The temporary sibling ``path`` is written to before the rename."""
@@ -55,3 +57,24 @@ def atomic_write_json(path: Path | str, data: Any) -> Path:
     """Write ``data`` as indented JSON to ``path`` atomically (NaN/inf become null)."""
     text = json.dumps(json_safe(data), indent=2, allow_nan=False)
     return atomic_write_text(path, text + "\n")
+
+
+class OutputDirError(VinenavError):
+    """An output directory that cannot be created or written."""
+
+
+def writable_dir(path: Path | str) -> Path:
+    """Create ``path`` (and parents) and check that files can be written in it.
+
+    Called before a run or a campaign starts, so an unwritable ``--out`` is a
+    one-line error at once rather than a traceback after the work is done.
+    """
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        raise OutputDirError(f"{out}: cannot write there: {err.strerror or err}") from err
+    return out

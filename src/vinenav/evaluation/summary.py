@@ -143,8 +143,10 @@ def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         if m.get("success") is not True
     ]
     n = len(runs)
+    layouts = sorted({int(m["layout_seed"]) for m in runs if m.get("layout_seed") is not None})
     return {
         "runs": n,
+        "layouts": layouts,
         "successes": len(ok),
         "success_rate_pct": 100.0 * len(ok) / n if n else None,
         "failed_runs": sorted(failed, key=lambda f: (f["seed"] is None, f["seed"] or 0)),

@@ -89,6 +89,9 @@ def test_tiny_campaign_writes_summary_report_and_figures(tmp_path: Path, tiny_wo
     assert "thesis Baseline (GNSS)" in report
     assert "70.94" in report
     assert "264.14" in report
+    assert "| mission time, standard (s) |" in report
+    assert "**not comparable**: vinenav's robot averages a higher speed" in report
+    assert "### What reproduces and what does not" in report
     for name in EXPECTED_FIGURES:
         assert f"](figures/{name})" in report
     assert (out / "worlds" / "tiny.yaml").is_file()

@@ -275,11 +275,14 @@ def comparison_figure(
     algorithms = sorted({str(g["algorithm"]) for g in groups}, key=_algorithm_rank)
     fig = _new_figure(11.0, 7.0)
     axes = fig.subplots(2, 2)
-    panels = (
+    # Mission time is not comparable with the thesis' (other speeds): the average
+    # speed panel explains it; the thesis' deviation figures are per-row bounds, so
+    # the deviation panel carries no thesis line.
+    panels: tuple[tuple[str, str, str | None], ...] = (
         ("success_rate_pct", "success rate (%)", "success_rate_pct"),
-        ("mission_time_s", "mission time (s)", "mission_time_s"),
+        ("average_speed_mps", "average speed, path / time (m/s)", "average_speed_mps"),
         ("path_length_m", "path length (m)", "path_length_m"),
-        ("center_deviation_m", "mean deviation from centre (m)", "center_deviation_mean_m"),
+        ("center_deviation_m", "mean deviation from centre (m)", None),
     )
     x = np.arange(len(scenarios), dtype=np.float64)
     width = min(0.3, 0.8 / max(len(algorithms), 1))
@@ -304,7 +307,7 @@ def comparison_figure(
                 color=_ALGO_COLOURS.get(algo),
                 label=algorithm_label(algo),
             )
-            pub = published.get(algo, {}).get(pub_key)
+            pub = published.get(algo, {}).get(pub_key) if pub_key is not None else None
             if pub is None:
                 continue
             colour = _ALGO_COLOURS.get(algo, "black")
@@ -330,7 +333,7 @@ def comparison_figure(
                     lw=2,
                     zorder=4,
                     path_effects=halo,
-                    label=f"thesis {algorithm_label(algo)} (standard)",
+                    label=f"thesis {algorithm_label(algo)}",
                 )
         ax.set_xticks(x, scenarios)
         ax.set_ylabel(label)
@@ -352,7 +355,9 @@ def _panel_value(g: Mapping[str, Any] | None, key: str) -> tuple[float, float, f
     if key == "success_rate_pct":
         v = g.get(key)
         return (float("nan") if v is None else float(v)), 0.0, 0.0
-    stat = g[key]["mean"] if key == "center_deviation_m" else g[key]
+    stat = g[key]["mean"] if key == "center_deviation_m" else g.get(key)
+    if not stat:
+        return float("nan"), 0.0, 0.0
     mean = stat.get("mean")
     if mean is None:
         return float("nan"), 0.0, 0.0

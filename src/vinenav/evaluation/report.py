@@ -29,46 +29,17 @@ from vinenav.evaluation.figures import (
     write_group_figures,
 )
 from vinenav.evaluation.summary import RunEntry, load_runs, summarize
+from vinenav.evaluation.thesis_comparison import (
+    THESIS_PUBLISHED,
+    comparison_table,
+    reproduction,
+)
 from vinenav.world import World, load_world
 
 SUMMARY_FILE = "summary.json"
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
 WORLDS_DIR = "worlds"
-
-#: What the thesis published (§4.4.1, §4.4.2). Time and path: standard conditions;
-#: success rate: across all scenarios; deviation bound: all scenarios.
-THESIS_PUBLISHED: Mapping[str, Mapping[str, float]] = {
-    "gnss": {
-        "success_rate_pct": 75.0,
-        "path_length_m": 70.94,
-        "mission_time_s": 254.91,
-        "endrow_accuracy_pct": 100.0,
-        "endrow_precision_pct": 100.0,
-        "m_accuracy_pct": 95.0,
-        "center_deviation_max_m": 1.0,
-    },
-    "lidar": {
-        "success_rate_pct": 100.0,
-        "path_length_m": 74.5,
-        "mission_time_s": 264.14,
-        "endrow_accuracy_pct": 100.0,
-        "endrow_precision_pct": 100.0,
-        "m_accuracy_pct": 93.0,
-        "center_deviation_max_m": 0.25,
-    },
-}
-
-_THESIS_NOTES = {
-    "gnss": {
-        "m_accuracy_pct": "≥ 95 %",
-        "center_deviation_max_m": "nearly 1 m (row 3, worst case)",
-    },
-    "lidar": {
-        "m_accuracy_pct": "> 93 %",
-        "center_deviation_max_m": "≤ 0.25 m (all scenarios)",
-    },
-}
 
 
 class ReportError(VinenavError):
@@ -183,8 +154,9 @@ def _overview(groups: Sequence[Mapping[str, Any]]) -> list[str]:
         "path 95 % CI",
         "deviation mean / max (m)",
         "end-row acc. / prec. (%)",
-        "m acc. (%)",
-        "q acc. (%)",
+        "m acc. (%) / error (°)",
+        "q error, face / lateral (m)",
+        "turns: outside headland / loops",
     ]
     rows = []
     for g in groups:
@@ -203,73 +175,32 @@ def _overview(groups: Sequence[Mapping[str, Any]]) -> list[str]:
                 f"{_fmt(dev['mean']['mean'], 3)} / {_fmt(dev['max']['max'], 3)}",
                 f"{_fmt(g['endrow']['accuracy_pct']['mean'], 0)} / "
                 f"{_fmt(g['endrow']['precision_pct']['mean'], 0)}",
-                _mean_pm(g["row_lines"]["m"]["accuracy_pct"], 1),
-                _mean_pm(g["row_lines"]["q"]["accuracy_pct"], 1),
+                f"{_fmt(g['row_lines']['m']['accuracy_pct']['mean'], 1)} / "
+                f"{_fmt(g['row_lines']['m'].get('abs_error_deg_mean', {}).get('mean'), 2)}",
+                f"{_fmt(g['row_lines']['q'].get('abs_error_m_mean', {}).get('mean'), 3)} / "
+                f"{_fmt(g['row_lines'].get('lateral_error_m_mean', {}).get('mean'), 3)}",
+                _turn_cell(g.get("turns")),
             ]
         )
     return _table(header, rows)
 
 
-def _algorithm_overall(groups: Sequence[Mapping[str, Any]], algorithm: str) -> dict[str, Any]:
-    mine = [g for g in groups if g["algorithm"] == algorithm]
-    runs = sum(int(g["runs"]) for g in mine)
-    succ = sum(int(g["successes"]) for g in mine)
-    std = next((g for g in mine if g["scenario"] == "standard"), None)
-    devmax = [g["center_deviation_m"]["max"]["max"] for g in mine]
-    devmax_f = [float(v) for v in devmax if v is not None]
-    acc = [g["endrow"]["accuracy_pct"]["mean"] for g in mine]
-    prec = [g["endrow"]["precision_pct"]["mean"] for g in mine]
-    macc = [g["row_lines"]["m"]["accuracy_pct"]["mean"] for g in mine]
-    return {
-        "success_rate_pct": 100.0 * succ / runs if runs else None,
-        "path_length_m": std["path_length_m"]["mean"] if std else None,
-        "mission_time_s": std["mission_time_s"]["mean"] if std else None,
-        "endrow_accuracy_pct": _min_or_none(acc),
-        "endrow_precision_pct": _min_or_none(prec),
-        "m_accuracy_pct": _min_or_none(macc),
-        "center_deviation_max_m": max(devmax_f) if devmax_f else None,
-        "runs": runs,
-    }
-
-
-def _min_or_none(values: Sequence[Any]) -> float | None:
-    vals = [float(v) for v in values if v is not None]
-    return min(vals) if vals else None
+def _turn_cell(turns: Mapping[str, Any] | None) -> str:
+    if not turns:
+        return "–"
+    return f"{turns['outside_headland']} / {turns['with_loops']} of {turns['count']}"
 
 
 def _side_by_side(groups: Sequence[Mapping[str, Any]], world: str) -> list[str]:
     lines = [
-        f"Thesis (Gazebo, §4.4) against vinenav on the `{world}` world. Path and time are "
-        "for standard conditions (mean of successful runs); success rate, end-of-row and "
-        "m accuracy are over all scenarios run (end-of-row and m: worst scenario mean); "
-        "deviation: worst single value over all runs.",
+        f"Thesis (Gazebo, §4.4) against vinenav on the `{world}` world. Path, time and "
+        "speed: standard conditions, mean of successful runs; success rate over all "
+        "scenarios run; end-of-row and m: worst scenario mean; deviation: the worst row's "
+        "mean over runs, all scenarios. Each row says whether the two numbers measure the "
+        "same thing.",
         "",
     ]
-    metrics = [
-        ("success rate (%)", "success_rate_pct", 0),
-        ("path length, standard (m)", "path_length_m", 2),
-        ("mission time, standard (s)", "mission_time_s", 2),
-        ("end-of-row accuracy (%)", "endrow_accuracy_pct", 0),
-        ("end-of-row precision (%)", "endrow_precision_pct", 0),
-        ("m accuracy (%)", "m_accuracy_pct", 1),
-        ("max deviation from centre (m)", "center_deviation_max_m", 3),
-    ]
-    header = ["metric"]
-    cols: list[tuple[str, dict[str, Any]]] = []
-    for algo in ("gnss", "lidar"):
-        if any(g["algorithm"] == algo for g in groups):
-            cols.append((algo, _algorithm_overall(groups, algo)))
-            header += [f"thesis {algorithm_label(algo)}", f"vinenav {algorithm_label(algo)}"]
-    rows = []
-    for label, key, digits in metrics:
-        cells = [label]
-        for algo, ours in cols:
-            note = _THESIS_NOTES.get(algo, {}).get(key)
-            pub = THESIS_PUBLISHED.get(algo, {}).get(key)
-            cells.append(note if note is not None else _fmt(pub, digits))
-            cells.append(_fmt(ours[key], digits))
-        rows.append(cells)
-    return lines + _table(header, rows)
+    return lines + comparison_table(groups) + ["", *reproduction(groups)]
 
 
 def _rel(path: Path, root: Path) -> str:
@@ -282,11 +213,23 @@ def _rel(path: Path, root: Path) -> str:
 def _group_section(g: Mapping[str, Any], figs: Mapping[str, Path], root: Path) -> list[str]:
     label = algorithm_label(str(g["algorithm"]))
     out = [f"### {label} — {g['scenario']} ({g['world']} world)", ""]
+    layouts = g.get("layouts") or []
+    layout_text = f" in {len(layouts)} layouts" if layouts else ""
     out.append(
-        f"{g['successes']} of {g['runs']} runs succeeded; end-of-row detections "
+        f"{g['successes']} of {g['runs']} runs succeeded{layout_text}; end-of-row detections "
         f"{g['endrow']['true_positives']} true, {g['endrow']['false_positives']} false, "
         f"{g['endrow']['missed']} missed; {g['collisions']} collisions."
     )
+    turns = g.get("turns")
+    if turns and turns["count"]:
+        out.append(
+            f"Headland turns: {turns['count']} completed, time {_mean_pm(turns['time_s'], 1)} s, "
+            f"excursion beyond the row end {_mean_pm(turns['max_excursion_m'], 2)} m "
+            f"(max {_fmt(turns['max_excursion_m']['max'], 2)}), least footprint clearance "
+            f"{_fmt(turns['min_clearance_m']['min'], 2)} m; {turns['outside_headland']} left "
+            f"the headland, {turns['with_reversals']} reversed their heading, "
+            f"{turns['with_loops']} looped."
+        )
     out.append("")
     out += _table(
         ["row", "deviation mean (m)", "deviation max (m)"],
@@ -356,11 +299,16 @@ def render_markdown(
         {int(e.metrics["seed"]) for e in entries if isinstance(e.metrics.get("seed"), int)}
     )
     seed_text = f"{seeds[0]}–{seeds[-1]}" if seeds else "–"
+    layouts = sorted({int(v) for g in groups for v in (g.get("layouts") or [])})
+    layout_text = f", {len(layouts)} layouts" if len(layouts) > 1 else ""
+    if len(layouts) == 1:
+        layout_text = f", one layout (layout seed {layouts[0]})"
     out = [
         f"# {title or 'vinenav campaign report'}",
         "",
         f"{summary['runs']} runs ({len(groups)} world × algorithm × scenario groups, "
-        f"seeds {seed_text}), regenerated from the run directories by `vinenav report`. "
+        f"seeds {seed_text}{layout_text}), regenerated from the run directories by "
+        "`vinenav report`. "
         "Metrics as defined in thesis §4.3 (see `metrics.json` of each run); statistics "
         "in `summary.json` (mean ± sample std, 95 % t-interval of the mean; mission time "
         "and path length over successful runs).",

@@ -13,7 +13,11 @@ the failed rows a campaign writes for runs that raised) to ``summary.json``:
 - ``endrow`` (§4.3.3, eq. 4.1–4.2): accuracy and precision over runs, and the
   detection counts summed over runs;
 - ``row_lines`` (§4.3.4, eq. 4.3–4.4): m and q accuracy (%) and precision over
-  runs, overall and per row and wall.
+  runs, overall and per row and wall, with the absolute errors (degrees, metres),
+  the lateral error at the robot and the share of wrongly labelled lines;
+- ``average_speed_mps``: path / time of the successful runs; ``turns``: statistics
+  over every completed headland turn (time, excursion, clearance, and how many left
+  the headland, reversed their heading or looped); ``layouts``: the layout seeds run.
 
 Statistics of fewer than two values have no std and no interval (null). Values a
 run does not have (a run that raised has no deviation) are left out, so each
@@ -130,6 +134,20 @@ def _per_row_lines(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
+def _turns(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Statistics over every completed headland turn of the runs."""
+    turns = [t for m in runs for t in (m.get("turns") or []) if t.get("completed")]
+    return {
+        "count": len(turns),
+        "time_s": describe(t.get("time_s") for t in turns),
+        "max_excursion_m": describe(t.get("max_excursion_m") for t in turns),
+        "min_clearance_m": describe(t.get("min_clearance_m") for t in turns),
+        "outside_headland": sum(1 for t in turns if t.get("inside_headland") is False),
+        "with_reversals": sum(1 for t in turns if (t.get("heading_reversals") or 0) > 0),
+        "with_loops": sum(1 for t in turns if (t.get("loops") or 0) > 0),
+    }
+
+
 def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The summary of the runs of one world × algorithm × scenario (module docstring)."""
     ok = [m for m in runs if m.get("success") is True]
@@ -167,15 +185,33 @@ def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "distance_error_m": describe(
                 _get(m, "endrow", "distance_error_m", "mean") for m in runs
             ),
+            "signed_error_m": describe(_get(m, "endrow", "signed_error_m", "mean") for m in runs),
         },
         "row_lines": {
             param: {
                 "accuracy_pct": describe(_get(m, "row_lines", param, "accuracy_pct") for m in runs),
                 "precision": describe(_get(m, "row_lines", param, "precision") for m in runs),
+                abs_key: describe(_get(m, "row_lines", param, abs_key) for m in runs),
             }
-            for param in ("m", "q")
+            for param, abs_key in (
+                ("m", "abs_error_deg_mean"),
+                ("q", "abs_error_m_mean"),
+                ("q_plant_line", "abs_error_m_mean"),
+            )
         }
-        | {"per_row": _per_row_lines(runs)},
+        | {
+            "lateral_error_m_mean": describe(
+                _get(m, "row_lines", "lateral_error_m_mean") for m in runs
+            ),
+            "wrong_label_pct": describe(_get(m, "row_lines", "wrong_label_pct") for m in runs),
+            "per_row": _per_row_lines(runs),
+        },
+        "average_speed_mps": describe(
+            m["path_length_m"] / m["mission_time_s"]
+            for m in ok
+            if m.get("path_length_m") and m.get("mission_time_s")
+        ),
+        "turns": _turns(runs),
         "wall_time_s": describe(m.get("wall_time_s") for m in runs),
     }
 

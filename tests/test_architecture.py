@@ -48,6 +48,20 @@ ALLOWED: dict[str, set[str]] = {
         "sim",
         "mission",
     },
+    # transports above the mission (DESIGN.md §1): the live view
+    "live": {
+        "core",
+        "io",
+        "bt",
+        "perception",
+        "localization",
+        "navigation",
+        "behaviors",
+        "world",
+        "sim",
+        "mission",
+        "evaluation",
+    },
 }
 STACK = ("perception", "localization", "navigation", "behaviors", "bt")
 WALL_CLOCK = {("time", "time"), ("time", "monotonic"), ("time", "sleep"), ("time", "perf_counter")}

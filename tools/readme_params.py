@@ -35,6 +35,7 @@ SECTIONS: tuple[tuple[str, str, str], ...] = (
         "vinenav.mission.config:MissionConfig",
         "rates, budget, row tuning, gnss_degraded, §4.2.2",
     ),
+    ("Live view", "vinenav.live.config:LiveConfig", "run --live, replay --live"),
 )
 
 

@@ -23,6 +23,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "report_cmd",
     "world_cmd",
     "tree_cmd",
+    "replay_cmd",
+    "live_cmd",
 )
 
 EXIT_OK = 0

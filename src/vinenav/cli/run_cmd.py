@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
+from vinenav.cli.live_cmd import add_live_arguments, live_config
 from vinenav.io.config import parse_config
 from vinenav.mission.runner import Progress
 from vinenav.mission.spec import ALGORITHMS, SCENARIOS, MissionSpec
@@ -60,6 +62,7 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="time each executor task in CPU time; print the table, write DIR/profile.json",
     )
+    add_live_arguments(p, what="mission")
     p.set_defaults(func=run)
 
 
@@ -104,21 +107,53 @@ class _ProgressLine:
 def run(args: argparse.Namespace) -> int:
     """Run the mission; print the outcome and where its files are."""
     from vinenav.evaluation.atomic import writable_dir
-    from vinenav.evaluation.output import run_timed, write_run
+    from vinenav.evaluation.output import run_timed
 
     label = f"{args.algorithm}-{args.scenario}-{args.seed}"
     out_dir = Path(args.out) if args.out else Path("runs") / label
+    live = live_config(args, "vinenav run")
     spec = _spec(args, out_dir)
     if spec.record_dir is not None and Path(spec.record_dir).exists():
         from vinenav.core.errors import VinenavError
 
         raise VinenavError(f"{spec.record_dir} exists already; choose another --out")
     writable_dir(out_dir)
-    line = _ProgressLine(sys.stdout.isatty())
-    try:
-        result = run_timed(spec, progress=line, profile=args.profile)
-    finally:
-        line.finish()
+    with ExitStack() as stack:
+        session = None if live is None else stack.enter_context(_serve(spec, live))
+        line = _ProgressLine(sys.stdout.isatty())
+        try:
+            if session is None:
+                result = run_timed(spec, progress=line, profile=args.profile)
+            else:
+                result = session.run(progress=line, profile=args.profile)
+        finally:
+            line.finish()
+        code = _report(result, spec, out_dir, label)
+        if session is not None:
+            if args.hold:
+                print(f"live: still serving {session.server.url} until Ctrl-C", flush=True)
+            session.finish(hold=args.hold)
+        return code
+
+
+def _serve(spec: MissionSpec, live: Any) -> Any:
+    """The live session of ``vinenav run --live``, announced on stdout."""
+    from vinenav.live.session import LiveSession
+
+    session = LiveSession(spec, live)
+    pace = "max" if live.pace is None else f"{live.pace:g}x"
+    print(
+        f"live: serving {session.server.url} (pace {pace}): in Foxglove, Open connection "
+        "> Foxglove WebSocket; layout: vinenav live layout",
+        flush=True,
+    )
+    return session
+
+
+def _report(result: Any, spec: MissionSpec, out_dir: Path, label: str) -> int:
+    """Write the run's files and print its summary; the exit code of the mission."""
+    from vinenav.evaluation.output import write_run
+
     metrics = write_run(result, out_dir)
     dev = metrics["center_deviation_m"]
     verdict = "succeeded" if metrics["success"] else f"FAILED ({metrics['failure_reason']})"

@@ -24,7 +24,7 @@ from vinenav.evaluation.metrics import compute_metrics, locate_rows
 from vinenav.evaluation.task_profile import profile_rows
 from vinenav.evaluation.trajectory_plot import save_trajectory_figure
 from vinenav.mission.record import RunRecord
-from vinenav.mission.runner import MissionResult, ProgressCallback, run_mission
+from vinenav.mission.runner import MissionResult, ProgressCallback, StackObserver, run_mission
 from vinenav.mission.spec import MissionSpec
 from vinenav.world import World
 
@@ -33,11 +33,16 @@ CSV_HEADER = "t_s,true_x_m,true_y_m,true_yaw_rad,est_x_m,est_y_m,est_yaw_rad,mod
 
 
 def run_timed(
-    spec: MissionSpec, *, progress: ProgressCallback | None = None, profile: bool = False
+    spec: MissionSpec,
+    *,
+    progress: ProgressCallback | None = None,
+    profile: bool = False,
+    observer: StackObserver | None = None,
 ) -> MissionResult:
     """:func:`run_mission` with the wall time (s) of the run put into its record.
 
-    ``profile``: time every executor task in process CPU time (``task_times``).
+    ``profile``: time every executor task in process CPU time (``task_times``);
+    ``observer``: passed on (a live view's taps).
     """
     t0 = time.perf_counter()
     result = run_mission(
@@ -45,6 +50,7 @@ def run_timed(
         progress=progress,
         run_info=run_info_of,
         task_timer=time.process_time if profile else None,
+        observer=observer,
     )
     wall_s = time.perf_counter() - t0
     return replace(result, record=replace(result.record, wall_time_s=wall_s))

@@ -227,6 +227,10 @@ class _Mission:
 
 
 RunInfo = Callable[[RunRecord], Mapping[str, Any]]
+#: Called once with the wired stack before the first tick. A transport above the
+#: mission (``vinenav.live``) taps its bus and TF there, and may add executor tasks
+#: that only read: the run stays the same.
+StackObserver = Callable[[MissionStack], None]
 
 
 def run_mission(
@@ -235,6 +239,7 @@ def run_mission(
     progress: ProgressCallback | None = None,
     run_info: RunInfo | None = None,
     task_timer: Callable[[], float] | None = None,
+    observer: StackObserver | None = None,
 ) -> MissionResult:
     """Run one mission to its end; see the module docstring.
 
@@ -245,7 +250,8 @@ def run_mission(
     Raises :class:`MissionError` (or a ``ConfigError``/``TreeError``) for bad input
     before the run starts; failures during the run are in the record (``ended_by``).
     ``task_timer`` (seconds, injected: e.g. ``time.process_time``) times every executor
-    task; the result's ``task_times`` then holds the measurements.
+    task; the result's ``task_times`` then holds the measurements. ``observer`` (see
+    :data:`StackObserver`) sees the stack once it is wired.
     """
     world = load_mission_world(spec)
     mission = _Mission(spec, world)
@@ -257,6 +263,8 @@ def run_mission(
         mission.attach()
         if task_timer is not None:
             mission.stack.executor.profile(task_timer)
+        if observer is not None:
+            observer(mission.stack)
         mission.run(progress)
         record = mission.record()
         if recorder is not None and run_info is not None:

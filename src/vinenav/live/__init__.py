@@ -12,10 +12,10 @@ topic                    schema                        from
 =======================  ============================  =====================================
 ``/scan``                foxglove.LaserScan            bus (1081 beams, laser frame)
 ``/tf``                  foxglove.FrameTransforms      TF: map → odom → base_link → laser,
-                                                       map → local
+                                                       map → local; world → map (truth)
 ``/odom``                foxglove.PoseInFrame          bus (wheel odometry, odom)
 ``/odometry/filtered``   foxglove.PoseInFrame          bus (EKF, odom; also /odometry/global)
-``/ground_truth/odom``   foxglove.PoseInFrame          the simulator's true pose, map
+``/ground_truth/odom``   foxglove.PoseInFrame          the simulator's true pose, world
 ``/gps/fix``             foxglove.LocationFix          bus (the Map panel)
 ``/gps/quality``         JSON vinenav.FixQuality       /gps/fix: status, σ (m)
 ``/plan``                foxglove.PosesInFrame         bus (the navigator's path)

@@ -67,7 +67,7 @@ def _three_d() -> dict[str, Any]:
             "grid": {
                 "visible": True,
                 "layerId": "foxglove.Grid",
-                "frameId": "map",
+                "frameId": "world",
                 "size": 60,
                 "divisions": 60,
                 "lineWidth": 1,

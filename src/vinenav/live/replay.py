@@ -39,7 +39,8 @@ from rosbags.rosbag2.errors import ReaderError as Rosbag2ReaderError
 
 from vinenav.core.clock import NS_PER_S
 from vinenav.core.errors import VinenavError
-from vinenav.io.recorder import RUN_INFO_TOPIC, TF_STATIC_TOPIC, TF_TOPIC
+from vinenav.core.messages import Odometry
+from vinenav.io.recorder import GROUND_TRUTH_TOPIC, RUN_INFO_TOPIC, TF_STATIC_TOPIC, TF_TOPIC
 from vinenav.io.ros_types import humble_typestore
 from vinenav.live import from_ros
 from vinenav.live.config import LiveConfig
@@ -251,7 +252,9 @@ class Replay:
             self.server.log(f"run info: {msg.data}", t_s=m.log_ns / NS_PER_S, level=LogLevel.Info)
         else:
             converted = from_ros.CONVERTERS[m.msgtype](msg)
-            if converted is not None:
+            if m.topic == GROUND_TRUTH_TOPIC and isinstance(converted, Odometry):
+                self.server.publish_ground_truth(converted.header.stamp_s, converted.pose)
+            elif converted is not None:
                 self.server.publish(m.topic, converted, m.log_ns)
 
 

@@ -1,7 +1,8 @@
 """The world as a Foxglove scene: plants, posts, obstacles, row numbers, waypoints.
 
-One ``foxglove.SceneUpdate`` in ``map`` (the world's true frame), sent once at the
-start and again to every client that subscribes later. Circles of the world
+One ``foxglove.SceneUpdate`` in ``world`` (the world's true frame, the simulator's
+``map``; the server links it to the stack's ``map`` through the ground truth), sent
+once at the start and again to every client that subscribes later. Circles of the world
 (:class:`~vinenav.world.layout.CircleKind`) become upright cylinders — trunks brown,
 canopy clumps translucent green, posts grey and taller, obstacles red — rows get
 their number at the middle of their centre line, and the GNSS waypoints (§3.3.3)
@@ -26,7 +27,8 @@ from vinenav.live.convert import color, pose, quaternion, timestamp
 from vinenav.world import World
 from vinenav.world.layout import CircleKind
 
-WORLD_FRAME = "map"
+#: The world's true frame in the live view (parent of the stack's ``map``).
+WORLD_FRAME = "world"
 
 #: Per circle kind: entity id, colour (r, g, b, a), cylinder height (m).
 _CIRCLE_STYLE: dict[CircleKind, tuple[str, tuple[float, float, float, float], float]] = {

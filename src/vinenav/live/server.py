@@ -77,7 +77,7 @@ from vinenav.live.json_schemas import (
     ROW_OFFSET_SCHEMA,
     STRING_SCHEMA,
 )
-from vinenav.live.scene import world_scene
+from vinenav.live.scene import WORLD_FRAME, world_scene
 from vinenav.world import World
 
 TF_TOPIC = "/tf"
@@ -276,12 +276,27 @@ class LiveServer:
             self._tf.log(msg, log_time=log_ns)
 
     def publish_ground_truth(self, t_s: float, pose: Pose2D) -> None:
-        """The true pose of base_link in ``map`` on ``/ground_truth/odom``."""
+        """The true pose of base_link on ``/ground_truth/odom``, and TF ``world → map``.
+
+        ``pose`` is in the world's true frame (the simulator's ``map``). The stack's
+        ``map`` is its own estimate (for position agnostic, wheel odometry that drifts),
+        so the scene and the truth go in a frame ``world`` above it, with
+        ``T_world_map = T_true · T_map_base_link⁻¹``: drawn from base_link, the plants
+        sit where the simulator has them and the scan falls on them, whatever the
+        estimate; the estimate's error is the ``world → map`` transform.
+        """
+        stamp_ns = seconds_to_ns(t_s)
         self.publish(
             GROUND_TRUTH_TOPIC,
-            Odometry(Header(t_s, "map"), "base_link", pose, Twist()),
-            seconds_to_ns(t_s),
+            Odometry(Header(t_s, WORLD_FRAME), "base_link", pose, Twist()),
+            stamp_ns,
         )
+        try:
+            estimate = self._frames.lookup("map", "base_link")
+        except TfError:
+            return
+        world_map = pose.compose(estimate.inverse())
+        self.publish_tf(TransformStamped(Header(t_s, WORLD_FRAME), "map", world_map))
 
     def log(self, text: str, *, t_s: float, level: LogLevel = LogLevel.Info) -> None:
         """A line on ``/vinenav/log`` (the Log panel): run start, end, errors."""

@@ -1,5 +1,6 @@
 """The trajectory over the world drawing (like Fig. 4.9 / 4.19): true path by mode,
-estimated path, end-of-row detections and collisions.
+estimated path, end-of-row detections, collisions, the allowed area (dashed) and
+where the operator stopped the robot.
 
 Drawing only: the figure is built from a :class:`RunRecord` after the run (never in
 the simulation loop), with matplotlib's Agg backend.
@@ -13,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from vinenav.mission.record import RunRecord
+from vinenav.mission.record import EndedBy, RunRecord
 from vinenav.world import World
 from vinenav.world.figure import draw_world
+from vinenav.world.truth import FieldTruth
 
 _MODE_COLOURS = {"inrow": "#1f4fd1", "endrow": "#e07b00"}
 
@@ -23,6 +25,8 @@ _MODE_COLOURS = {"inrow": "#1f4fd1", "endrow": "#e07b00"}
 def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
     """Draw ``world`` and the run of ``record`` on the axes ``ax`` (map, m)."""
     draw_world(ax, world)
+    outline = FieldTruth(world).allowed_outline()
+    ax.plot(outline[:, 0], outline[:, 1], color="#999999", lw=0.8, ls="--", label="allowed area")
     xy = record.true_pose[:, :2]
     modes = record.mode
     if len(xy) > 1:
@@ -48,6 +52,18 @@ def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
         c = np.array([[e.x_m, e.y_m] for e in record.collisions])
         ax.scatter(
             c[:, 0], c[:, 1], marker="*", s=120, color="#000000", zorder=6, label="collision"
+        )
+    if record.ended_by in (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW) and len(xy):
+        ax.scatter(
+            xy[-1:, 0],
+            xy[-1:, 1],
+            marker="s",
+            s=70,
+            facecolor="none",
+            edgecolor="#000000",
+            lw=1.6,
+            zorder=6,
+            label=f"stopped: {record.ended_by.value}",
         )
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, map)")

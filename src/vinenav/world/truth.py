@@ -103,6 +103,20 @@ class FieldTruth:
             ok &= ~block.contains(loc.s_m, loc.v_m)
         return np.asarray(ok)
 
+    def allowed_outline(self, n: int = 64) -> FloatArray:
+        """The allowed area's boundary (closed polyline, map) before neighbours are cut out."""
+        lo = self.block.v_min_m - self.spacing_m
+        hi = self.block.v_max_m + self.spacing_m
+        v = np.linspace(lo, hi, n)
+        head = self.headland_m / (1.0 - self.curvature_1pm * v)
+        s_end = self.block.s_max_m + head
+        s_start = self.block.s_min_m - head
+        top = np.linspace(s_end[-1], s_start[-1], n)  # along v = hi, towards the starts
+        bottom = np.linspace(s_start[0], s_end[0], n)  # along v = lo, towards the ends
+        s_all = np.concatenate([s_end, top, s_start[::-1], bottom])
+        v_all = np.concatenate([v, np.full(n, hi), v[::-1], np.full(n, lo)])
+        return self.points(s_all, v_all)
+
     # ---------------------------------------------------------------- walls
     def wall_offset_m(self, wall_index: int, row: Row, *, face: bool) -> float:
         """Lateral offset ``v`` (m) of a wall's canopy face seen from ``row``, or its plant line."""

@@ -303,3 +303,23 @@ def _alive(pid: int) -> bool:
             return f.read().split()[2] != "Z"
     except FileNotFoundError:
         return False
+
+
+def test_tree_variant_reaches_every_run_and_a_bad_tree_is_refused(
+    tmp_path: Path, tiny_world: Path
+) -> None:
+    from vinenav.behaviors import main_tree_path
+    from vinenav.evaluation.campaign import plan_runs
+    from vinenav.evaluation.campaign_runs import mission_spec
+
+    variant = tmp_path / "hybrid_lead.xml"
+    text = main_tree_path("hybrid").read_text(encoding="utf-8")
+    variant.write_text(text.replace('threshold_m="0.1"', 'threshold_m="0.3"'), encoding="utf-8")
+    cfg = _cfg(tmp_path / "camp", tiny_world, algorithms=("hybrid",), tree_file=variant)
+    cfg.validate()
+    specs = plan_runs(cfg)
+    assert {mission_spec(s).tree_file for s in specs} == {str(variant.resolve())}
+    broken = tmp_path / "broken.xml"
+    broken.write_text(text.replace("GnssEndOfRowAction", "GnssEndOfRowActionn"), encoding="utf-8")
+    with pytest.raises(CampaignError, match=r"--tree: .*GnssEndOfRowActionn"):
+        _cfg(tmp_path / "camp2", tiny_world, tree_file=broken).validate()

@@ -78,6 +78,11 @@ def register(subparsers: Any) -> None:
         "--retry-failed", action="store_true", help="redo finished runs that failed or raised"
     )
     p.add_argument(
+        "--tree",
+        metavar="FILE",
+        help="main BT XML for every run (default: each algorithm's packaged tree)",
+    )
+    p.add_argument(
         "--fixed-layout",
         action="store_true",
         help="run every seed in the world file's own layout (default: each seed draws its "
@@ -104,6 +109,7 @@ def _run(args: argparse.Namespace) -> int:
         speed_mps=args.speed,
         retry_failed=args.retry_failed,
         fixed_layout=args.fixed_layout,
+        tree_file=None if args.tree is None else Path(args.tree),
     )
     sink: ProgressSink = RichProgress() if sys.stderr.isatty() else LineProgress(sys.stderr)
     start = time.perf_counter()  # wall time of the campaign, for the user only

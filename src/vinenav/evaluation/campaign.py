@@ -112,6 +112,8 @@ class CampaignConfig:
     retry_failed: bool = False
     fixed_layout: bool = False
     """Every run in the world file's own layout (default: a layout per seed)."""
+    tree_file: Path | None = None
+    """One main BT XML for every run (e.g. a variant of a packaged tree)."""
     run_fn: RunFunction | None = None
     """Per-run function; None = :func:`run_one_mission`."""
 
@@ -134,6 +136,15 @@ class CampaignConfig:
                 raise CampaignError(f"unknown {name} {bad[0]!r}; choose from {', '.join(known)}")
         if not self.world_files:
             raise CampaignError("no world given")
+        if self.tree_file is not None:
+            from vinenav.bt.errors import TreeError
+            from vinenav.bt.loader import load_tree
+            from vinenav.mission.nodes import mission_registry
+
+            try:
+                load_tree(Path(self.tree_file), mission_registry())
+            except TreeError as err:
+                raise CampaignError(f"--tree: {err}") from err
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,6 +196,7 @@ def plan_runs(cfg: CampaignConfig) -> list[RunSpec]:
                             cfg.rows,
                             cfg.speed_mps,
                             layout,
+                            None if cfg.tree_file is None else str(Path(cfg.tree_file).resolve()),
                         )
                     )
     return specs
@@ -206,6 +218,7 @@ def _write_manifest(cfg: CampaignConfig, worlds: Sequence[tuple[str, str | None,
             "rows": cfg.rows,
             "speed_mps": cfg.speed_mps,
             "fixed_layout": cfg.fixed_layout,
+            "tree": None if cfg.tree_file is None else str(cfg.tree_file),
         },
     )
 

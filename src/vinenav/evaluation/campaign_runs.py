@@ -46,6 +46,8 @@ class RunSpec:
     speed_mps: float | None = None
     layout_seed: int | None = None
     """The world's layout seed for this run; None = the world file's own."""
+    tree_file: str | None = None
+    """Main BT XML for every algorithm; None = each algorithm's packaged tree."""
 
     @property
     def label(self) -> str:
@@ -143,6 +145,7 @@ def mission_spec(spec: RunSpec) -> MissionSpec:
         rows=spec.rows,
         speed_mps=spec.speed_mps,
         layout_seed=spec.layout_seed,
+        tree_file=spec.tree_file,
         record_dir=str(Path(spec.run_dir) / BAG_DIR) if spec.record else None,
     )
 

@@ -117,7 +117,7 @@ def test_wait_runs_on_the_sim_clock() -> None:
         statuses.append(tree.tick())
         bench.clock.advance(0.1)
     assert statuses == [R, R, R, S]
-    assert bench.core.number_of_recoveries == 1
+    assert bench.core.number_of_recoveries == 0  # Humble: Wait is no recovery
 
 
 def test_clear_entire_costmap_clears_only_the_named_map() -> None:
@@ -216,6 +216,8 @@ def test_default_navbt_recovers_six_times_then_fails() -> None:
     ]
     assert ran == ["Clearing", "Spin", "Wait", "BackUp"] * 2 + ["Clearing", "Spin", "Wait"]
     assert bench.core.last_error[0] == PlannerErrorCode.GOAL_OUTSIDE_MAP
-    assert bench.core.number_of_recoveries == 8
+    # Nav2 Humble counts every costmap clear (7 context + 3 x 2 subtree), Spin (3)
+    # and BackUp (2) as a recovery, not Wait.
+    assert bench.core.number_of_recoveries == 7 + 3 * 2 + 3 + 2
     t_end = bench.clock.now_s
     assert t_end == pytest.approx(3 * 10.0 + 3 * 5.0 + 2 * 10.0, abs=0.5)

@@ -153,7 +153,10 @@ def test_blocked_row_runs_recoveries_in_round_robin_order_then_aborts() -> None:
         step = (ROUND_ROBIN.index(nxt) - ROUND_ROBIN.index(prev)) % len(ROUND_ROBIN)
         assert step == 1 or (prev == "BackUp" and nxt == "Clearing"), ran
     behaviors = [name for name in ran if name != "Clearing"]
-    assert handle.feedback.number_of_recoveries == len(behaviors)
+    # Nav2 Humble counts every costmap clear and every behavior but Wait as a recovery
+    clears = sum(1 for e in rig.nav.core.events if e.kind == "clear")
+    counted = clears + sum(1 for name in behaviors if name != "Wait")
+    assert handle.feedback.number_of_recoveries == counted
     # six retries of the NavigateRecovery node: six successful recoveries, then abort
     succeeded = len(ran) - sum(
         1 for e in rig.nav.core.events if e.kind == "error" and e.name in ROUND_ROBIN

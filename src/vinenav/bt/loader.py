@@ -2,6 +2,8 @@
 
 Supported: ``<root BTCPP_format="4" main_tree_to_execute="...">``, several
 ``<BehaviorTree ID>``, ``<SubTree ID=... port="{key}" _autoremap="true"/>``,
+BT.CPP 3 files (no ``BTCPP_format``; ``SequenceStar`` loads as ``SequenceWithMemory``
+with a deprecation note in :attr:`~vinenav.bt.tree.BtTree.notes`),
 ``<include path="other.xml"/>`` (BT.CPP: the other file's trees join this one's; a
 relative path is taken from the including file's folder, or from the working
 directory for XML text; its ``main_tree_to_execute`` is ignored), explicit
@@ -38,6 +40,9 @@ MAX_DEPTH = 200
 MAX_NODES = 20_000
 
 _EXPLICIT_TAGS = frozenset({"Action", "Condition", "Control", "Decorator"})
+#: BT.CPP 3 node IDs BT.CPP 4 renamed (its ``convert_v3_to_v4`` script); loaded as the new
+#: name with a note on :attr:`BtTree.notes`.
+V3_RENAMES: dict[str, str] = {"SequenceStar": "SequenceWithMemory"}
 _SUBTREE_RESERVED = frozenset({"ID", "name", "_autoremap"})
 #: BT.CPP 4 pre/post-condition scripts; vinenav does not run BT.CPP scripts.
 _SCRIPT_ATTRIBUTES = frozenset(
@@ -229,6 +234,7 @@ class _Builder:
         self.converters: dict[Any, Converter] = registry.converters
         self.node_count = 0
         self.file = document.file  # the file of the tree being built
+        self.notes: list[str] = []
 
     def error(self, message: str, element: XmlElement, path: str) -> TreeError:
         return TreeError(message, file=self.file, line=element.line, node_path=path)
@@ -261,7 +267,15 @@ class _Builder:
             node_id = attrs.pop("ID", "")
             if not node_id:
                 raise self.error(f"<{element.tag}> without ID", element, parent_path)
+        renamed = V3_RENAMES.get(node_id)
+        if renamed is not None and node_id not in self.registry:
+            self.notes.append(
+                f"{self.file}:{element.line}: {node_id} is deprecated (BT.CPP 3); "
+                f"loaded as {renamed}"
+            )
         name = attrs.pop("name", "") or node_id
+        if renamed is not None and node_id not in self.registry:
+            node_id = renamed
         path = f"{parent_path}/{name}"
         attrs = _port_attributes(attrs, lambda message: self.error(message, element, path))
         cls = self.registry.get(node_id)
@@ -394,7 +408,13 @@ def load_tree(
     text, file = read_source(source)
     document = parse_document(text, file, main_tree=main_tree)
     board = blackboard if blackboard is not None else Blackboard()
-    root = _Builder(document, registry).build_tree(
-        document.main_tree, board, document.main_tree, ()
+    builder = _Builder(document, registry)
+    root = builder.build_tree(document.main_tree, board, document.main_tree, ())
+    return BtTree(
+        root,
+        board,
+        name=document.main_tree,
+        file=file,
+        tree_ids=tuple(document.trees),
+        notes=tuple(builder.notes),
     )
-    return BtTree(root, board, name=document.main_tree, file=file, tree_ids=tuple(document.trees))

@@ -57,12 +57,15 @@ class BtTree:
         file: str | None = None,
         tree_ids: tuple[str, ...] = (),
         trace_limit: int = DEFAULT_TRACE_LIMIT,
+        notes: tuple[str, ...] = (),
     ) -> None:
         self.root = root
         self.blackboard = blackboard
         self.name = name
         self.file = file
         self.tree_ids = tree_ids
+        #: One-line notes of the loader (deprecated BT.CPP 3 names), ``file:line: ...``.
+        self.notes = notes
         self.tick_count = 0
         self.trace: deque[TickRecord] = deque(maxlen=trace_limit)
         self.nodes: tuple[BtNode, ...] = tuple(_preorder(root))

@@ -42,18 +42,25 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def _show(args: argparse.Namespace) -> int:
     tree = load_tree(resolve_tree(args.tree), mission_registry(), main_tree=args.main_tree)
+    _print_notes(tree.notes)
     print(tree.show())
     return EXIT_OK
 
 
 def _validate(args: argparse.Namespace) -> int:
     try:
-        load_tree(resolve_tree(args.tree), mission_registry(), main_tree=args.main_tree)
+        tree = load_tree(resolve_tree(args.tree), mission_registry(), main_tree=args.main_tree)
     except TreeError as err:
         print(str(err), file=sys.stdout)
         return EXIT_BAD_INPUT
+    _print_notes(tree.notes)
     print("ok")
     return EXIT_OK
+
+
+def _print_notes(notes: tuple[str, ...]) -> None:
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
 
 
 def _models(_args: argparse.Namespace) -> int:
@@ -62,6 +69,8 @@ def _models(_args: argparse.Namespace) -> int:
 
 
 def _list(_args: argparse.Namespace) -> int:
-    for name, path in sorted(packaged_trees().items()):
-        print(f"{name:<24} {path}")
+    trees = packaged_trees()
+    width = max((len(name) for name in trees), default=0)
+    for name, path in sorted(trees.items()):
+        print(f"{name:<{width}}  {path}")
     return EXIT_OK

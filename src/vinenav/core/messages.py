@@ -218,3 +218,28 @@ class TFMessage:
     """tf2_msgs/TFMessage."""
 
     transforms: tuple[TransformStamped, ...]
+
+
+class PowerSupplyStatus(IntEnum):
+    """sensor_msgs/BatteryState ``power_supply_status``."""
+
+    UNKNOWN = 0
+    """Not reported."""
+    CHARGING = 1
+    """On a charger, charge rising."""
+    DISCHARGING = 2
+    """Powering the robot."""
+    NOT_CHARGING = 3
+    """On a charger, charge not rising."""
+    FULL = 4
+    """On a charger, full."""
+
+
+@dataclass(frozen=True, slots=True)
+class BatteryState:
+    """sensor_msgs/BatteryState: voltage (V), charge ``percentage`` in [0, 1], status."""
+
+    header: Header
+    voltage_v: float
+    percentage: float
+    power_supply_status: PowerSupplyStatus = PowerSupplyStatus.DISCHARGING

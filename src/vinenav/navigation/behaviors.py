@@ -1,4 +1,5 @@
-"""Recovery behaviors (nav2_behaviors, Humble): Spin, DriveOnHeading, BackUp, Wait.
+"""Recovery behaviors (nav2_behaviors, Humble): Spin, DriveOnHeading, BackUp, Wait,
+AssistedTeleop.
 
 Each behavior is a small state machine stepped once per NavBT tick with the robot
 pose in the local costmap frame; it returns the command and whether it is still
@@ -179,3 +180,52 @@ class Wait:
         if now_s >= self.end_s - 1e-9:
             return BehaviorStep(STOP, BehaviorState.SUCCEEDED)
         return BehaviorStep(STOP, BehaviorState.RUNNING)
+
+
+class AssistedTeleop:
+    """nav2_behaviors AssistedTeleop: pass the teleop twist on, slowed before a collision.
+
+    Each cycle the teleop command is projected forward in ``simulation_time_step``
+    steps up to ``projection_time``; at the first footprint pose in collision the
+    command is scaled by ``t / projection_time``, or zeroed if that is the first
+    step. SUCCEEDED once a preempt arrives; FAILED (TIMEOUT) after
+    ``time_allowance_s`` (0 = no limit).
+    """
+
+    def __init__(self, config: BehaviorConfig, time_allowance_s: float, now_s: float) -> None:
+        self.config = config
+        self.time_allowance_s = time_allowance_s
+        self.end_s = now_s + time_allowance_s
+
+    def cycle(
+        self,
+        pose: Pose2D,
+        now_s: float,
+        teleop: Twist,
+        preempted: bool,
+        costmap: Costmap2D,
+        outline_m: FloatArray,
+    ) -> BehaviorStep:
+        """One step: the scaled teleop command, or the end of the behavior."""
+        cfg = self.config
+        if self.time_allowance_s > 0.0 and now_s > self.end_s:
+            return _failed(BehaviorErrorCode.TIMEOUT, "AssistedTeleop exceeded its time allowance")
+        if preempted:
+            return BehaviorStep(STOP, BehaviorState.SUCCEEDED)
+        step_s, horizon_s = cfg.simulation_time_step, cfg.projection_time
+        x, y, yaw = pose.x_m, pose.y_m, pose.yaw_rad
+        scale = 1.0
+        t = step_s
+        while t < horizon_s:  # Nav2 accumulates the step, so the last one may reach ~horizon
+            x += step_s * teleop.linear_x_mps * math.cos(yaw)
+            y += step_s * teleop.linear_x_mps * math.sin(yaw)
+            yaw += step_s * teleop.angular_z_radps
+            if not poses_collision_free(costmap, outline_m, np.array([[x, y, yaw]])):
+                scale = 0.0 if t == step_s else t / horizon_s
+                break
+            t += step_s
+        cmd = Twist(
+            linear_x_mps=teleop.linear_x_mps * scale,
+            angular_z_radps=teleop.angular_z_radps * scale,
+        )
+        return BehaviorStep(cmd, BehaviorState.RUNNING)

@@ -181,6 +181,18 @@ class PlannerConfig(ConfigModel):
     )
 
 
+class SmootherConfig(ConfigModel):
+    """nav2_smoother smoother_server with its SimpleSmoother plugin (``SmoothPath``)."""
+
+    smoother_id: str = Field("simple_smoother", description="name SmoothPath selects it by")
+    w_smooth: float = Field(
+        0.3, gt=0.0, le=1.0, description="weight of smoothness (SimpleSmoother, Humble 0.3)"
+    )
+    w_data: float = Field(
+        0.2, gt=0.0, le=1.0, description="weight of staying on the path (Humble 0.2)"
+    )
+
+
 class RegulatedPurePursuitConfig(ConfigModel):
     """nav2_regulated_pure_pursuit_controller (Humble), controller ``FollowPath``."""
 
@@ -254,6 +266,9 @@ class RegulatedPurePursuitConfig(ConfigModel):
 class GoalCheckerConfig(ConfigModel):
     """nav2_controller SimpleGoalChecker."""
 
+    goal_checker_id: str = Field(
+        "general_goal_checker", description="name FollowPath's goal_checker_id selects it by"
+    )
     xy_goal_tolerance: float = Field(0.25, gt=0.0, le=10.0, description="m (Humble 0.25)")
     yaw_goal_tolerance: float = Field(0.25, gt=0.0, le=3.1416, description="rad (Humble 0.25)")
     stateful: bool = Field(True, description="once within xy, only yaw is checked (Humble true)")
@@ -282,6 +297,12 @@ class BehaviorConfig(ConfigModel):
     max_rotational_vel: float = Field(1.0, gt=0.0, le=4.0, description="rad/s, Spin ceiling")
     min_rotational_vel: float = Field(0.4, gt=0.0, le=4.0, description="rad/s, Spin floor")
     rotational_acc_lim: float = Field(3.2, gt=0.0, le=100.0, description="rad/s², Spin")
+    projection_time: float = Field(
+        1.0, gt=0.0, le=10.0, description="s, AssistedTeleop collision look-ahead (Humble 1.0)"
+    )
+    simulation_time_step: float = Field(
+        0.1, gt=0.0, le=1.0, description="s, AssistedTeleop projection step (Humble 0.1)"
+    )
 
     @model_validator(mode="after")
     def _check_rot(self) -> BehaviorConfig:
@@ -304,6 +325,10 @@ class NavigatorConfig(ConfigModel):
     goal_checker: GoalCheckerConfig = Field(default_factory=GoalCheckerConfig)
     progress_checker: ProgressCheckerConfig = Field(default_factory=ProgressCheckerConfig)
     behaviors: BehaviorConfig = Field(default_factory=BehaviorConfig)
+    smoother: SmootherConfig = Field(default_factory=SmootherConfig)
+    goal_reached_tol: float = Field(
+        0.25, gt=0.0, le=10.0, description="m, GoalReached's distance (bt_navigator, Humble)"
+    )
 
     def with_global_bounds(
         self, bounds: tuple[float, float, float, float], *, margin_m: float = 8.0
@@ -329,4 +354,9 @@ class NavigatorConfig(ConfigModel):
         "",
         description="path of the default NavBT; empty = the packaged "
         "trees/nav_through_poses.xml (§3.2.3, Fig. 3.5)",
+    )
+    default_nav_to_pose_bt_xml: str = Field(
+        "",
+        description="path of the default NavigateToPose tree; empty = Nav2's packaged "
+        "trees/navigate_to_pose_w_replanning_and_recovery.xml",
     )

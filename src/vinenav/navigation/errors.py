@@ -60,6 +60,21 @@ class ControllerErrorCode(IntEnum):
     """A collision is imminent along the commanded trajectory."""
 
 
+class SmootherErrorCode(IntEnum):
+    """nav2_msgs/SmoothPath error codes (Iron)."""
+
+    NONE = 0
+    """The path was smoothed."""
+    UNKNOWN = 500
+    """Any other smoother failure."""
+    INVALID_SMOOTHER = 501
+    """No smoother with the requested ``smoother_id``."""
+    SMOOTHED_PATH_IN_COLLISION = 503
+    """``check_for_collisions`` found a lethal cell on the smoothed path."""
+    INVALID_PATH = 505
+    """The path is empty or not in the global frame."""
+
+
 class BehaviorErrorCode(IntEnum):
     """Error codes of the recovery behaviors (Spin, BackUp, DriveOnHeading, Wait)."""
 

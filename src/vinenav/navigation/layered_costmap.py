@@ -217,6 +217,34 @@ class LayeredCostmap:
         self._dirty.clear()
         self.costmap.costs[:] = 0
 
+    def clear_area(
+        self, center_x_m: float, center_y_m: float, reset_distance_m: float, *, inside: bool
+    ) -> None:
+        """Nav2 ``clearRegion``: forget the obstacle-layer marks inside (``inside``) or
+        outside the square of side ``reset_distance_m`` centred on the point, then re-cost.
+
+        As ``CostmapLayer::clearArea``, the square holds the cells strictly between
+        the cells of its corners (``worldToMapNoBounds``).
+        """
+        cm = self.costmap
+        res = cm.resolution_m
+        half = reset_distance_m / 2.0
+        x0 = int((center_x_m - half - cm.origin_x_m) / res)
+        y0 = int((center_y_m - half - cm.origin_y_m) / res)
+        x1 = int((center_x_m - half + reset_distance_m - cm.origin_x_m) / res)
+        y1 = int((center_y_m - half + reset_distance_m - cm.origin_y_m) / res)
+        ny, nx = cm.costs.shape
+        box = np.zeros_like(self._obstacles)
+        box[max(y0 + 1, 0) : max(min(y1, ny), 0), max(x0 + 1, 0) : max(min(x1, nx), 0)] = True
+        cleared = self._obstacles & (box if inside else ~box)
+        changed = np.flatnonzero(cleared)
+        if len(changed) == 0:
+            return
+        self._obstacles[cleared] = False
+        self._refresh_lethal(changed)
+        self._dirty.append(changed)
+        self.update_costs()
+
     def _rasterise_cloud(self) -> None:
         cm = self.costmap
         cells = points_to_cells(

@@ -1,7 +1,13 @@
-"""The NavigateThroughPoses server: goals in, NavBT ticks, ``/cmd_vel`` out (§3.2.3).
+"""Nav2's bt_navigator: NavigateThroughPoses and NavigateToPose; goals in, NavBT ticks,
+``/cmd_vel`` out (§3.2.3).
 
 The thesis' ``Nav2ClientAction`` sends the goals together with the XML of its
-NavBT; :meth:`Navigator.navigate_through_poses` takes both. Goals may be in any
+NavBT; :meth:`Navigator.navigate_through_poses` takes both, and keeps them on the
+tree's blackboard as ``goals``. :meth:`Navigator.navigate_to_pose` is Nav2's second
+navigator: one pose, kept as ``goal``, with Nav2's default tree
+``navigate_to_pose_w_replanning_and_recovery`` (``default_nav_to_pose_bt_xml``).
+As in Nav2, one navigator runs at a time: a request to the other while one is
+active is refused. Goals may be in any
 frame: they are transformed into the global frame when received. A request while
 another is active preempts it, as Nav2's bt_navigator does: with the same tree
 the tree gets the new ``goals`` on its blackboard and is re-entered (so it plans
@@ -19,8 +25,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
-from enum import Enum
 from pathlib import Path as FsPath
 
 import numpy as np
@@ -32,82 +36,38 @@ from vinenav.core.clock import Clock
 from vinenav.core.executor import Executor
 from vinenav.core.messages import Header, LaserScan, PointCloud2, PoseStamped
 from vinenav.core.tf import TfBuffer, TfError
+from vinenav.navigation.action import (
+    GoalHandle,
+    GoalStatus,
+    NavigateToPoseFeedback,
+    NavigationFeedback,
+    NavigationResult,
+    NavigatorKind,
+)
 from vinenav.navigation.bt_nodes import register_nodes
 from vinenav.navigation.config import NavigatorConfig
 from vinenav.navigation.errors import NavigatorRequestError
 from vinenav.navigation.layered_costmap import LayeredCostmap
 from vinenav.navigation.services import NavigationCore
 
+__all__ = [
+    "DEFAULT_NAV_TO_POSE_TREE",
+    "DEFAULT_NAV_TREE",
+    "GoalHandle",
+    "GoalStatus",
+    "NavigateToPoseFeedback",
+    "NavigationFeedback",
+    "NavigationResult",
+    "Navigator",
+    "NavigatorKind",
+]
+
 #: The packaged default NavBT (§3.2.3, Fig. 3.5).
 DEFAULT_NAV_TREE = FsPath(__file__).parent / "trees" / "nav_through_poses.xml"
-
-
-class GoalStatus(Enum):
-    """State of one NavigateThroughPoses goal (action_msgs/GoalStatus)."""
-
-    ACTIVE = "active"
-    """The NavBT is running for this goal."""
-    SUCCEEDED = "succeeded"
-    """The NavBT returned SUCCESS: the last pose was reached."""
-    ABORTED = "aborted"
-    """The NavBT returned FAILURE; ``result`` holds the error code."""
-    CANCELED = "canceled"
-    """Canceled by the client or preempted by a newer request."""
-
-
-@dataclass(frozen=True, slots=True)
-class NavigationFeedback:
-    """nav2_msgs/NavigateThroughPoses feedback."""
-
-    distance_remaining_m: float = 0.0
-    poses_remaining: int = 0
-    number_of_recoveries: int = 0
-    estimated_time_remaining_s: float = 0.0
-    navigation_time_s: float = 0.0
-
-
-@dataclass(frozen=True, slots=True)
-class NavigationResult:
-    """The action result: 0 on success, else the failing server's code, and a message."""
-
-    error_code: int
-    error_msg: str
-
-
-class GoalHandle:
-    """Client view of one request: status, feedback, result, cancel."""
-
-    def __init__(self, navigator: Navigator, goals: list[PoseStamped], start_s: float) -> None:
-        self._navigator = navigator
-        self.goals = goals
-        self.start_s = start_s
-        self.status = GoalStatus.ACTIVE
-        self._feedback = NavigationFeedback(poses_remaining=len(goals))
-        # The server's last cycle, turned into feedback when read: most cycles'
-        # feedback is never looked at, and computing it walks the whole path.
-        self._feedback_of: Callable[[], NavigationFeedback] | None = None
-        self.result: NavigationResult | None = None
-
-    @property
-    def feedback(self) -> NavigationFeedback:
-        """The feedback of the server's last cycle."""
-        if self._feedback_of is not None:
-            self._feedback = self._feedback_of()
-            self._feedback_of = None
-        return self._feedback
-
-    @property
-    def done(self) -> bool:
-        """True once the goal is no longer ACTIVE."""
-        return self.status is not GoalStatus.ACTIVE
-
-    def cancel(self) -> None:
-        """Cancel the goal: the NavBT is halted and the robot stopped."""
-        self._navigator._cancel(self, "canceled by the client")
-
-    def _finish(self, status: GoalStatus, code: int, message: str) -> None:
-        self.status = status
-        self.result = NavigationResult(code, message)
+#: Nav2 Humble's default NavigateToPose tree, shipped unchanged.
+DEFAULT_NAV_TO_POSE_TREE = (
+    FsPath(__file__).parent / "trees" / "navigate_to_pose_w_replanning_and_recovery.xml"
+)
 
 
 class Navigator:
@@ -200,16 +160,35 @@ class Navigator:
     ) -> GoalHandle:
         """Start navigating through ``poses`` in order with the NavBT ``behavior_tree``.
 
-        ``behavior_tree``: XML text or a file path; None or "" = the default NavBT.
-        Raises NavigatorRequestError for an empty request, a pose TF cannot place in
-        the global frame, or a tree that does not load.
+        ``behavior_tree``: XML text, a file path, or a packaged tree's name; None or
+        "" = the default NavBT. Raises NavigatorRequestError for an empty request, a
+        pose TF cannot place in the global frame, a tree that does not load, or a
+        NavigateToPose goal still active.
         """
         if not poses:
             raise NavigatorRequestError("NavigateThroughPoses needs at least one pose")
-        goals = [self._to_global(p) for p in poses]
-        source = self._resolve_tree(behavior_tree)
-        now_s = self.clock.now_s
+        return self._navigate(NavigatorKind.NAVIGATE_THROUGH_POSES, poses, behavior_tree)
+
+    def navigate_to_pose(self, pose: PoseStamped, behavior_tree: str | None = None) -> GoalHandle:
+        """Start navigating to ``pose`` with ``behavior_tree`` (None or "": Nav2's
+        ``navigate_to_pose_w_replanning_and_recovery``, or ``default_nav_to_pose_bt_xml``).
+
+        The pose is the blackboard's ``goal``. Raises NavigatorRequestError as
+        :meth:`navigate_through_poses` does.
+        """
+        return self._navigate(NavigatorKind.NAVIGATE_TO_POSE, [pose], behavior_tree)
+
+    def _navigate(
+        self, kind: NavigatorKind, poses: list[PoseStamped], behavior_tree: str | None
+    ) -> GoalHandle:
         old = self._handle
+        if old is not None and old.kind is not kind:
+            raise NavigatorRequestError(
+                f"{kind.value} requested while {old.kind.value} is processing; rejected"
+            )
+        goals = [self._to_global(p) for p in poses]
+        source = self._resolve_tree(behavior_tree, kind)
+        now_s = self.clock.now_s
         if old is not None and self.tree is not None and source == self._tree_source:
             # Same NavBT: keep the tree (RoundRobin position, GoalUpdated's memory) but
             # re-enter it, so the new goals are planned at once instead of after the
@@ -221,22 +200,32 @@ class Navigator:
                 self._cancel(old, "preempted")
             self.tree = self._load(source)
             self._tree_source = source
-        handle = GoalHandle(self, goals, now_s)
+        handle = GoalHandle(self, goals, now_s, kind)
         self._handle = handle
         tree = self.tree
         if tree is None:  # pragma: no cover - both branches above set it
             raise NavigatorRequestError("no NavBT loaded")
-        tree.blackboard.set("goals", list(goals))
+        if kind is NavigatorKind.NAVIGATE_TO_POSE:
+            tree.blackboard.set("goal", goals[0])
+        else:
+            tree.blackboard.set("goals", list(goals))
         core = self.core
         core.number_of_recoveries = 0
         core.last_error = (0, "")
         core.reset_pose_window()
         return handle
 
-    def _resolve_tree(self, behavior_tree: str | None) -> str:
+    def _resolve_tree(self, behavior_tree: str | None, kind: NavigatorKind) -> str:
         if behavior_tree is None or behavior_tree == "":
-            default = self.config.default_nav_through_poses_bt_xml or str(DEFAULT_NAV_TREE)
-            return default
+            if kind is NavigatorKind.NAVIGATE_TO_POSE:
+                return self.config.default_nav_to_pose_bt_xml or str(DEFAULT_NAV_TO_POSE_TREE)
+            return self.config.default_nav_through_poses_bt_xml or str(DEFAULT_NAV_TREE)
+        if "<" not in behavior_tree and not FsPath(behavior_tree).exists():
+            packaged = (
+                FsPath(__file__).parent / "trees" / f"{behavior_tree.removesuffix('.xml')}.xml"
+            )
+            if packaged.exists():
+                return str(packaged)
         return behavior_tree
 
     def _load(self, source: str) -> BtTree:
@@ -247,6 +236,8 @@ class Navigator:
         except TreeError as err:
             raise NavigatorRequestError(f"NavBT does not load: {err}") from err
         tree.setup(BtContext.of(self.clock, self.core, blackboard=tree.blackboard))
+        for note in tree.notes:
+            self.core.record("note", tree.name, 0, note)
         return tree
 
     def _to_global(self, pose: PoseStamped) -> PoseStamped:
@@ -293,10 +284,14 @@ class Navigator:
     def _feedback(self, handle: GoalHandle, now_s: float) -> Callable[[], NavigationFeedback]:
         """This cycle's feedback, computed from what the cycle saw when it is read."""
         core = self.core
-        goals = self.tree.blackboard.get("goals", []) if self.tree is not None else []
-        n_goals = len(goals)
+        if handle.kind is NavigatorKind.NAVIGATE_TO_POSE:
+            n_goals = 1
+        else:
+            goals = self.tree.blackboard.get("goals", []) if self.tree is not None else []
+            n_goals = len(goals)
         path = core.current_path
         robot = core.robot_pose(self.global_frame)
+        header = Header(now_s, self.global_frame)
         speed = abs(core.robot_speed().linear_x_mps)
         recoveries = core.number_of_recoveries
         elapsed_s = now_s - handle.start_s
@@ -315,6 +310,7 @@ class Navigator:
                 number_of_recoveries=recoveries,
                 estimated_time_remaining_s=remaining / speed if speed > 0.01 else 0.0,
                 navigation_time_s=elapsed_s,
+                current_pose=None if robot is None else PoseStamped(header, robot),
             )
 
         return feedback

@@ -5,11 +5,16 @@ controller_server, behavior_server, the two costmaps) as seen by the BT nodes of
 the NavBT; the leaves fetch it with ``context.require(NavigationCore)``. It also
 keeps what the action's feedback and result report: the recoveries run, the last
 error code, and a window of robot poses for ``IsStuck``.
+
+Besides the servers it stands for, it holds which BT node owns the goal of each
+action server (:class:`ActionGoals`, for the ``Cancel*`` nodes) and the services
+other packages provide by Nav2 name (``reinitialize_global_localization``).
 """
 
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,9 +27,10 @@ from vinenav.core.messages import Header, Odometry, Path, PointCloud2, Twist
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.navigation.checkers import SimpleGoalChecker, SimpleProgressChecker
 from vinenav.navigation.config import NavigatorConfig
+from vinenav.navigation.costmap import LETHAL_OBSTACLE
 from vinenav.navigation.errors import PlannerErrorCode, PlanningError
 from vinenav.navigation.layered_costmap import LayeredCostmap
-from vinenav.navigation.planner import plan_through_poses
+from vinenav.navigation.planner import path_yaws, plan_through_poses, smooth_path
 from vinenav.navigation.rpp import RegulatedPurePursuit
 
 FloatArray = NDArray[np.float64]
@@ -39,6 +45,44 @@ class NavEvent:
     name: str
     code: int = 0
     message: str = ""
+
+
+class ActionGoals:
+    """The BT node holding the goal of each action server, and the canceled goals.
+
+    Nav2's action servers take one goal at a time; a ``Cancel*`` node cancels it
+    (``BtCancelActionNode``), and the node that sent it sees CANCELED next tick.
+    """
+
+    def __init__(self) -> None:
+        self._owners: dict[str, object] = {}
+        self._canceled: set[str] = set()
+
+    def accept(self, server: str, owner: object) -> None:
+        """``owner`` sent a new goal to ``server`` (preempting any older one)."""
+        self._owners[server] = owner
+        self._canceled.discard(server)
+
+    def release(self, server: str, owner: object) -> None:
+        """``owner``'s goal ended (done or halted)."""
+        if self._owners.get(server) is owner:
+            del self._owners[server]
+            self._canceled.discard(server)
+
+    def cancel(self, server: str) -> bool:
+        """Cancel the goal of ``server``; True if one was active."""
+        if server not in self._owners:
+            return False
+        self._canceled.add(server)
+        return True
+
+    def is_canceled(self, server: str, owner: object) -> bool:
+        """True when ``owner``'s goal on ``server`` was canceled."""
+        return self._owners.get(server) is owner and server in self._canceled
+
+    def active(self, server: str) -> bool:
+        """True while a goal of ``server`` is being worked on."""
+        return server in self._owners
 
 
 class NavigationCore:
@@ -67,6 +111,9 @@ class NavigationCore:
         self.number_of_recoveries = 0
         self.last_error: tuple[int, str] = (0, "")
         self.current_path: Path | None = None
+        self.action_goals = ActionGoals()
+        #: Services by Nav2 name provided by other packages: ``name -> call() -> ok``.
+        self.services: dict[str, Callable[[], bool]] = {}
         self._pose_window: deque[tuple[float, Pose2D]] = deque()
 
     # -- robot state -----------------------------------------------------------------
@@ -114,6 +161,38 @@ class NavigationCore:
         self.current_path = path
         self.bus.publish("/plan", path)
         return path
+
+    def path_is_valid(self, path: Path) -> bool:
+        """nav2_planner ``isPathValid`` (Humble 1.1.20): no footprint pose from the one
+        nearest the robot on meets a lethal cell of the global costmap; an empty path
+        is invalid."""
+        poses = path.poses
+        if len(poses) == 0:
+            return False
+        start = 0
+        robot = self.robot_pose(path.header.frame_id or self.global_frame)
+        if robot is not None:
+            d = np.hypot(poses[:, 0] - robot.x_m, poses[:, 1] - robot.y_m)
+            start = int(np.argmin(d))
+        layered = self.global_costmap
+        rest = poses[start:]
+        c, s = np.cos(rest[:, 2]), np.sin(rest[:, 2])
+        ox, oy = layered.outline_m[:, 0], layered.outline_m[:, 1]
+        x = rest[:, 0:1] + c[:, None] * ox[None, :] - s[:, None] * oy[None, :]
+        y = rest[:, 1:2] + s[:, None] * ox[None, :] + c[:, None] * oy[None, :]
+        return not bool((layered.costmap.cost_at_xy(x, y) == LETHAL_OBSTACLE).any())
+
+    def smooth(self, path: Path, *, check_for_collisions: bool) -> Path | None:
+        """nav2_smoother ``SimpleSmoother`` run to convergence (endpoints and final yaw
+        kept); None when ``check_for_collisions`` finds a lethal cell on the result."""
+        cfg = self.config.smoother
+        xy = smooth_path(path.poses[:, :2], w_smooth=cfg.w_smooth, w_data=cfg.w_data)
+        poses = np.column_stack([xy, path_yaws(xy, float(path.poses[-1, 2]))])
+        if check_for_collisions:
+            cost = self.global_costmap.costmap.cost_at(xy)
+            if bool((cost == LETHAL_OBSTACLE).any()):
+                return None
+        return Path(path.header, poses)
 
     def costmap_for(self, service_name: str) -> list[LayeredCostmap]:
         """The costmaps a ClearEntireCostmap ``service_name`` addresses."""

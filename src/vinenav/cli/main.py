@@ -19,6 +19,7 @@ from vinenav.core.errors import VinenavError
 #: Sub-command modules, in the order ``vinenav --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "run_cmd",
+    "goto_cmd",
     "campaign_cmd",
     "report_cmd",
     "world_cmd",

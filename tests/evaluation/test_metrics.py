@@ -262,3 +262,26 @@ def test_detection_beyond_every_target_row_is_false() -> None:
     dets = (*detections_at(poses, exits), EndRowDetection(99.0, 10.0, 11.2))
     m = compute_metrics(record(poses, endrow_detections=dets), world)["endrow"]
     assert (m["true_positives"], m["false_positives"]) == (3, 1)
+
+
+@pytest.mark.parametrize(
+    ("rows", "start", "order"),
+    [(3, 1, [1, 2, 3]), (3, 3, [3, 2, 1]), (4, 2, [2, 3, 4]), (4, 3, [3, 2, 1]), (1, 1, [1])],
+)
+def test_mission_order_runs_from_the_start_row_to_its_fuller_side(
+    rows: int, start: int, order: list[int]
+) -> None:
+    assert make_world(vineyard={"rows": rows}, start={"row": start}).mission_order() == order
+
+
+def test_a_left_most_start_is_scored_in_its_own_order() -> None:
+    # Start in row 3 of 3: the serpentine 3 → 2 → 1 is in order; 1 → 2 → 3 would not be.
+    world = make_world(start={"row": 3})
+    poses, exits = serpentine(world)  # drives rows 1, 2, 3: out of this mission's order
+    m = compute_metrics(record(poses, endrow_detections=detections_at(poses, exits)), world)
+    assert (m["failure_reason"], m["failure_at"]["row_entered"]) == ("wrong_row", 1)
+    back = poses[::-1].copy()
+    back[:, 2] = np.arctan2(-np.sin(back[:, 2]), -np.cos(back[:, 2]))
+    m = compute_metrics(record(back), world)
+    assert m["failure_reason"] != "wrong_row"
+    assert [t["from_row"] for t in m["turns"]] == [3, 2]

@@ -167,7 +167,7 @@ def compute_metrics(
     """The ``metrics.json`` mapping of one run (§4.3); see the module docstring."""
     cfg = config or MetricsConfig()
     truth = FieldTruth(world)
-    targets = sorted(world.rows, key=lambda r: r.index)[: record.rows_target]
+    targets = [world.row(i) for i in world.mission_order()[: record.rows_target]]
     xy = record.true_pose[:, :2]
     loc = truth.locate(xy)
     row_of = loc.row_index(len(world.rows))

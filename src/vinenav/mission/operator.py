@@ -7,7 +7,8 @@ operator with an emergency stop, it ends the run at once when the robot
   and by one row spacing at the sides, less any neighbouring block
   (:meth:`~vinenav.world.truth.FieldTruth.allowed`): ``left_field``;
 - enters a row out of mission order — any row but the one it is in or the next
-  target (serpentine order 1, 2, …, N): ``wrong_row``.
+  target (the serpentine from the start row, :meth:`World.mission_order`; from
+  the right-most row 1, 2, …, N): ``wrong_row``.
 
 The same :class:`RowOrder` state machine scores a record afterwards
 (:func:`first_violation`), so a live stop and the metrics of the record agree on
@@ -39,18 +40,19 @@ class Violation:
 
 
 class RowOrder:
-    """Rows 1..``rows_target`` in order: the current one, or the next, and no other."""
+    """The mission's rows in order (:meth:`World.mission_order`): the current one or the next."""
 
-    def __init__(self, rows_target: int) -> None:
-        self.rows_target = rows_target
-        self.current = 1
+    def __init__(self, order: list[int]) -> None:
+        self.order = order
+        self.position = 0
 
     def visit(self, corridor: int) -> bool:
         """The robot is in-row in ``corridor``: True when that is in order (then advance)."""
-        if corridor == self.current:
+        if corridor == self.order[self.position]:
             return True
-        if corridor == self.current + 1 and corridor <= self.rows_target:
-            self.current = corridor
+        nxt = self.position + 1
+        if nxt < len(self.order) and corridor == self.order[nxt]:
+            self.position = nxt
             return True
         return False
 
@@ -68,7 +70,7 @@ def first_violation(world: World, xy: FloatArray, rows_target: int) -> Violation
     truth = FieldTruth(world)
     loc = truth.locate(xy)
     allowed = truth.allowed(loc)
-    order = RowOrder(rows_target)
+    order = RowOrder(world.mission_order()[:rows_target])
     # Only samples that leave the area or change corridor can break a rule.
     corridor = np.where(loc.in_block, loc.corridor, np.iinfo(np.int64).min)
     changed = np.ones(len(corridor), dtype=bool)
@@ -85,7 +87,7 @@ class OperatorWatch:
 
     def __init__(self, world: World, rows_target: int) -> None:
         self.truth = FieldTruth(world)
-        self.order = RowOrder(rows_target)
+        self.order = RowOrder(world.mission_order()[:rows_target])
 
     def check(self, x_m: float, y_m: float) -> ViolationKind | None:
         """The rule the robot at (x_m, y_m) breaks now, or None."""

@@ -237,6 +237,20 @@ class World:
             return self
         return World.from_config(self.config.model_copy(update={"seed": seed}))
 
+    def mission_order(self) -> list[int]:
+        """The rows in the order a serpentine from the start row covers them (§4.2.2).
+
+        The start row first, then the rows on the side of it that holds more rows
+        (the left, rows start+1…N, on a tie: the thesis turns left first), nearest
+        first; a serpentine from a middle row cannot reach the other side. From the
+        right-most row (the thesis' start): 1, 2, …, N.
+        """
+        start = self.config.start.row
+        n = len(self.rows)
+        left = list(range(start + 1, n + 1))
+        right = list(range(start - 1, 0, -1))
+        return [start, *(left if len(left) >= len(right) else right)]
+
     def row(self, index: int) -> Row:
         """Row ``index`` (1-based)."""
         return self.rows[index - 1]

@@ -14,8 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vinenav.core.geometry import Pose2D
-
 FREE_SPACE = 0
 MAX_NON_OBSTACLE = 252
 INSCRIBED_INFLATED_OBSTACLE = 253
@@ -146,11 +144,6 @@ def inscribed_radius_m(footprint: tuple[tuple[float, float], ...]) -> float:
     t = np.clip(-(poly * d).sum(axis=1) / np.maximum((d * d).sum(axis=1), 1e-12), 0.0, 1.0)
     closest = poly + d * t[:, None]
     return float(np.hypot(*closest.T).min())
-
-
-def pose_to_array(pose: Pose2D) -> FloatArray:
-    """(1, 3) array of a pose."""
-    return np.array([[pose.x_m, pose.y_m, pose.yaw_rad]])
 
 
 def cells_within(radius_m: float, resolution_m: float) -> int:

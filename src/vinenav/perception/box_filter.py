@@ -94,12 +94,6 @@ def _inside_xy(x: FloatArray, y: FloatArray, box: BoxFilterConfig, z_m: float) -
     return inside
 
 
-def removal_mask(points: FloatArray, valid: BoolArray, box: BoxFilterConfig) -> BoolArray:
-    """Beams one box sets to NaN: valid and inside (outside with ``invert``)."""
-    inside = in_box(points, box)
-    return valid & (~inside if box.invert else inside)
-
-
 def chain_removes_xy(x: FloatArray, y: FloatArray, boxes: Sequence[BoxFilterConfig]) -> BoolArray:
     """Points (all of valid beams, box frame) that some box of the chain sets to NaN.
 

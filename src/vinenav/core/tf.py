@@ -78,6 +78,32 @@ class TfBuffer:
             return False
         return True
 
+    def oldest_stamp_s(self, target: str, source: str) -> float:
+        """Stamp (s) of the oldest non-static transform between two frames (inf: none).
+
+        What ``T_target_source`` is only as fresh as: Nav2's ``transform_tolerance``
+        compares this age with the clock.
+        """
+        self.lookup(target, source)  # raises if not connected
+        up = self._ancestors(source)
+        down = self._ancestors(target)
+        common = set(up) & set(down)
+        oldest = float("inf")
+        for chain in (up, down):
+            for child in chain:
+                if child in common:
+                    break
+                if child in self._parent and not self._static[child]:
+                    oldest = min(oldest, self._stamp_s[child])
+        return oldest
+
+    def _ancestors(self, frame: str) -> list[str]:
+        """``frame`` and every frame above it, to the root."""
+        out = [frame]
+        while out[-1] in self._parent:
+            out.append(self._parent[out[-1]])
+        return out
+
     def stamp_s(self, parent: str, child: str) -> float:
         """Stamp (s) of the direct transform ``parent`` -> ``child``."""
         if self._parent.get(child) != parent:

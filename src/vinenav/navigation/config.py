@@ -212,7 +212,12 @@ class RegulatedPurePursuitConfig(ConfigModel):
     rotate_to_heading_angular_vel: float = Field(
         1.8, gt=0.0, le=4.0, description="rad/s, in-place rotation speed"
     )
-    transform_tolerance: float = Field(0.1, ge=0.0, le=10.0, description="s, TF tolerance")
+    transform_tolerance: float = Field(
+        0.1,
+        ge=0.0,
+        le=10.0,
+        description="s, the robot pose is lost when its TF is older (Nav2 getCurrentPose)",
+    )
     min_approach_linear_velocity: float = Field(
         0.05, ge=0.0, le=2.0, description="m/s, speed floor while approaching the goal"
     )

@@ -118,11 +118,20 @@ class NavigationCore:
 
     # -- robot state -----------------------------------------------------------------
     def robot_pose(self, frame: str) -> Pose2D | None:
-        """Pose of the robot base in ``frame``, or None if TF cannot tell."""
+        """Pose of the robot base in ``frame``, or None if TF cannot tell.
+
+        TF older than ``controller.transform_tolerance`` cannot tell either (Nav2's
+        ``getCurrentPose``): a localization that stopped publishing must not be
+        driven on; the servers treat it as a lost pose (FollowPath fails).
+        """
         try:
-            return self.tf.lookup(frame, self.base_frame)
+            pose = self.tf.lookup(frame, self.base_frame)
+            age_s = self.clock.now_s - self.tf.oldest_stamp_s(frame, self.base_frame)
         except TfError:
             return None
+        if age_s > self.config.controller.transform_tolerance + 1e-9:
+            return None
+        return pose
 
     def robot_speed(self) -> Twist:
         """Body twist of the latest ``/odom`` (zero before any)."""

@@ -31,6 +31,11 @@ class Nav2Bench:
     def move(self, robot: Pose2D) -> None:
         self.tf.set_transform("odom", "base_link", robot, self.clock.now_s)
 
+    def advance(self, dt_s: float) -> None:
+        """Let ``dt_s`` pass with the robot where it is; localization keeps TF fresh."""
+        self.clock.advance(dt_s)
+        self.move(self.tf.lookup("odom", "base_link"))
+
     def tree(self, body: str, **blackboard: object) -> BtTree:
         registry = mission_registry()
         registry.register(Flag)

@@ -33,6 +33,11 @@ class Bench:
     def move(self, robot: Pose2D) -> None:
         self.tf.set_transform("odom", "base_link", robot, self.clock.now_s)
 
+    def advance(self, dt_s: float) -> None:
+        """Let ``dt_s`` pass with the robot where it is; localization keeps TF fresh."""
+        self.clock.advance(dt_s)
+        self.move(self.tf.lookup("odom", "base_link"))
+
     def tree(self, body: str) -> BtTree:
         registry = default_registry()
         register_nodes(registry)
@@ -115,7 +120,7 @@ def test_wait_runs_on_the_sim_clock() -> None:
     statuses = []
     for _ in range(4):
         statuses.append(tree.tick())
-        bench.clock.advance(0.1)
+        bench.advance(0.1)
     assert statuses == [R, R, R, S]
     assert bench.core.number_of_recoveries == 0  # Humble: Wait is no recovery
 
@@ -172,10 +177,10 @@ def test_is_stuck_after_the_progress_window() -> None:
         bench.move(Pose2D(0.01 * k, 0.0))
         bench.core.observe_pose(bench.clock.now_s)
         assert tree.tick() is F
-        bench.clock.advance(1.0)
+        bench.advance(1.0)
     bench.core.observe_pose(bench.clock.now_s)
     assert tree.tick() is S
-    bench.clock.advance(1.0)
+    bench.advance(1.0)
     bench.move(Pose2D(0.7, 0.0))
     bench.core.observe_pose(bench.clock.now_s)
     assert tree.tick() is F
@@ -206,7 +211,7 @@ def test_default_navbt_recovers_six_times_then_fails() -> None:
         statuses.append(tree.tick())
         if statuses[-1] is not R:
             break
-        bench.clock.advance(0.05)
+        bench.advance(0.05)
     assert statuses[-1] is F
     assert set(statuses[:-1]) == {R}
     ran = [

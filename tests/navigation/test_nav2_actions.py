@@ -283,7 +283,7 @@ def test_assisted_teleop_scales_before_obstacles_and_ends_on_preempt() -> None:
     timed = bench.tree("<AssistedTeleop time_allowance='1' is_recovery='true'/>")
     not_recovery = bench.tree("<AssistedTeleop time_allowance='1'/>")
     assert [tick(timed), tick(not_recovery)] == [R, R]
-    bench.clock.advance(1.5)
+    bench.advance(1.5)
     assert [tick(timed), tick(not_recovery)] == [F, S]  # Nav2 on_aborted
 
 

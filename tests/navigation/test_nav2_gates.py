@@ -44,18 +44,18 @@ def test_speed_controller_rate_follows_the_odometry_speed() -> None:
     tree = bench.tree(f"<SpeedController>{CHILD}</SpeedController>")
     # 1 entry -> S; 2 at once -> R (period 1/max_rate = 1 s)
     assert [tick(tree), tick(tree)] == [S, R]
-    bench.clock.advance(1.0)
+    bench.advance(1.0)
     # 3 after 1 s -> S; new period 1/(0.1 + 0.223/0.5 * 0.9) = 1.99 s
     assert tick(tree) is S
     bench.bus.publish("/odom", Odometry(Header(1.0, "odom"), "base_link", Pose2D(), Twist()))
-    bench.clock.advance(1.0)
+    bench.advance(1.0)
     assert tick(tree) is R  # 1 s < 1.99 s
-    bench.clock.advance(1.0)
+    bench.advance(1.0)
     assert tick(tree) is S  # 2 s: period becomes 1/min_rate = 10 s
     for _ in range(9):
-        bench.clock.advance(1.0)
+        bench.advance(1.0)
         assert tick(tree) is R
-    bench.clock.advance(1.0)
+    bench.advance(1.0)
     assert tick(tree) is S
 
 
@@ -119,7 +119,7 @@ def test_time_expired_every_second() -> None:
     tree = bench.tree("<TimeExpired seconds='1'/>")
     assert tick(tree) is F
     for i in range(20):
-        bench.clock.advance(0.5)
+        bench.advance(0.5)
         assert tick(tree) is (S if i % 2 else F), i
 
 
@@ -130,11 +130,11 @@ def test_path_expiring_timer_restarts_on_a_new_path() -> None:
     tree = bench.tree("<PathExpiringTimer seconds='1' path='{path}'/>", path=empty)
     assert tick(tree) is F
     for i in range(20):
-        bench.clock.advance(0.5)
+        bench.advance(0.5)
         assert tick(tree) is (S if i % 2 else F), i
     tree.blackboard.set("path", path_of((1.0, 0.0, 0.0)))
     assert tick(tree) is F  # new path: timer restarts
-    bench.clock.advance(1.5)
+    bench.advance(1.5)
     assert tick(tree) is S
 
 

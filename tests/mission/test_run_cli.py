@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -115,3 +116,22 @@ def test_layout_seed_changes_the_plants_not_the_parameters(tmp_path: Path) -> No
     assert (
         load_mission_world(MissionSpec(layout_seed=0)).circles.tobytes() == base.circles.tobytes()
     )
+
+
+def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tree = tmp_path / "fails.xml"
+    tree.write_text(
+        '<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
+        '<Sequence name="Root"><AlwaysSuccess name="Ok"/>'
+        '<Fallback name="Choose"><AlwaysFailure name="A"/><AlwaysFailure name="Boom"/></Fallback>'
+        "</Sequence></BehaviorTree></root>",
+        encoding="utf-8",
+    )
+    out = tmp_path / "run"
+    assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["failure_reason"] == "error"
+    assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/Boom"
+    assert metrics["mission_time_s"] < 1.0  # at once, not at the timeout

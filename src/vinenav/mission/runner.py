@@ -54,13 +54,19 @@ def trace_json(record: TickRecord) -> str:
 
 
 def failing_node(tree: BtTree) -> str:
-    """Path of the node whose FAILURE made the root fail: the last failed child, down to a leaf."""
-    node: Any = tree.root
-    while True:
-        failed = [c for c in node.children if c.status is Status.FAILURE]
-        if not failed:
-            return str(getattr(node, "node_path", node.name))
-        node = failed[-1]
+    """Path of the deepest node that turned FAILURE last in the last tick (root if none).
+
+    Read from the tick trace: a failed root halts its children, so their statuses
+    no longer tell which one failed.
+    """
+    last = tree.trace[-1] if tree.trace else None
+    if last is None or last.tick != tree.tick_count:
+        return str(tree.root.name)
+    failed = [c.node_path for c in last.changes if c.current is Status.FAILURE]
+    if not failed:
+        return str(tree.root.name)
+    deepest = max(path.count("/") for path in failed)
+    return [path for path in failed if path.count("/") == deepest][-1]  # the last to fail
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,7 +13,8 @@ user would run, at the current commit:
 
     python -m tools.make_docs [--jobs J] [--runs N]
 
-Run directories go to a temporary directory; only the report and figures are kept.
+The demo run goes to a temporary directory; the campaign's run directories stay in
+``runs/docs-campaign`` (not committed), so ``vinenav report`` can render them again.
 """
 
 from __future__ import annotations
@@ -59,7 +60,8 @@ def main(argv: list[str] | None = None) -> int:
         run_dir = Path(tmp) / "run"
         _vinenav("run", "--algorithm", "lidar", "--seed", "0", "--out", str(run_dir))
         shutil.copyfile(run_dir / "trajectory.png", IMG / "run_lidar_standard.png")
-        camp = Path(tmp) / "campaign"
+        camp = ROOT / "runs" / "docs-campaign"  # kept (runs/ is ignored): `vinenav report` it
+        shutil.rmtree(camp, ignore_errors=True)
         load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
         _vinenav("campaign", "--runs", str(args.runs), "--jobs", str(args.jobs), "--out", str(camp))

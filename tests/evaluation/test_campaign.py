@@ -107,10 +107,10 @@ def test_rerun_skips_finished_runs(tmp_path: Path, tiny_world: Path) -> None:
     assert len(_calls(out)) == 6  # each run executed exactly once
 
 
-def test_killed_campaign_resumes_without_redoing_finished_runs(
-    tmp_path: Path, tiny_world: Path
-) -> None:
-    out = tmp_path / "camp"
+def _slow_campaign_process(
+    out: Path, world: Path, *, runs: int, jobs: int
+) -> subprocess.Popen[bytes]:
+    """A campaign of slow scripted runs in a process of its own, to be killed."""
     script = textwrap.dedent(
         f"""
         from pathlib import Path
@@ -118,11 +118,18 @@ def test_killed_campaign_resumes_without_redoing_finished_runs(
         from vinenav.evaluation.campaign import CampaignConfig, run_campaign
         run_campaign(CampaignConfig(
             out_dir=Path({str(out)!r}), algorithms=("gnss", "lidar"), scenarios=("standard",),
-            runs=2, world_files=(Path({str(tiny_world)!r}),), jobs=1,
+            runs={runs}, world_files=(Path({str(world)!r}),), jobs={jobs},
             run_fn=campaign_fns.slow_run))
         """
     )
-    proc = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+    return subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+
+
+def test_killed_campaign_resumes_without_redoing_finished_runs(
+    tmp_path: Path, tiny_world: Path
+) -> None:
+    out = tmp_path / "camp"
+    proc = _slow_campaign_process(out, tiny_world, runs=2, jobs=1)
     first = out / "tiny" / "gnss-standard-0" / "metrics.json"
     deadline = time.monotonic() + 60.0
     while not first.exists():
@@ -262,19 +269,7 @@ def test_each_seed_runs_its_own_layout_unless_fixed(
 
 def test_workers_exit_when_the_campaign_is_killed(tmp_path: Path, tiny_world: Path) -> None:
     out = tmp_path / "camp"
-    script = textwrap.dedent(
-        f"""
-        import os, sys
-        from pathlib import Path
-        from tests.evaluation import campaign_fns
-        from vinenav.evaluation.campaign import CampaignConfig, run_campaign
-        run_campaign(CampaignConfig(
-            out_dir=Path({str(out)!r}), algorithms=("gnss", "lidar"), scenarios=("standard",),
-            runs=20, world_files=(Path({str(tiny_world)!r}),), jobs=2,
-            run_fn=campaign_fns.slow_run))
-        """
-    )
-    proc = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+    proc = _slow_campaign_process(out, tiny_world, runs=20, jobs=2)
     deadline = time.monotonic() + 60.0
     while len(_calls(out)) < 2:
         assert proc.poll() is None, "campaign ended before it could be killed"

@@ -63,6 +63,8 @@ ALLOWED: dict[str, set[str]] = {
         "evaluation",
     },
 }
+# The DDS transport runs the mission's stack against a robot (DESIGN.md §1).
+ALLOWED["bridge"] = ALLOWED["mission"] | {"mission"}
 STACK = ("perception", "localization", "navigation", "behaviors", "bt")
 WALL_CLOCK = {("time", "time"), ("time", "monotonic"), ("time", "sleep"), ("time", "perf_counter")}
 

@@ -1,8 +1,10 @@
 """The mission's stack: sim + localization + navigator + main BT on one executor.
 
-:class:`MissionStack` wires, for one :class:`MissionSpec`, the simulator (priorities
-0/10), the localization (20), the navigation server (40) and the main tree, with
-the parameters of :class:`~vinenav.mission.config.MissionConfig` applied to the
+:class:`NavigationStack` is the part that runs on a robot (localization, navigator,
+main tree: everything but the simulator); :class:`MissionStack` wires, for one
+:class:`MissionSpec`, the simulator (priorities 0/10) and the navigation stack: the
+localization (20), the navigation server (40) and the main tree, with the
+parameters of :class:`~vinenav.mission.config.MissionConfig` applied to the
 components' defaults (docs/decisions.md, "The thesis mission"). ``map → odom`` is the
 map EKF's for the baseline (GNSS fused) and a static identity for position agnostic
 and hybrid (which uses GNSS only to end rows).
@@ -23,6 +25,7 @@ from vinenav.bt.tree import BtTree
 from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
 from vinenav.core.executor import Executor
+from vinenav.core.geodesy import GeodeticPoint
 from vinenav.core.geometry import Pose2D
 from vinenav.core.tf import TfBuffer
 from vinenav.io.config import load_config
@@ -79,7 +82,16 @@ def global_window(world: World, algorithm: str, config: MissionConfig) -> dict[s
 
 
 def navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
-    """The navigator's parameters for the mission.
+    """The navigator's parameters for the mission: :func:`row_navigator_config` with
+    the planner's grid over the field around the start (:func:`global_window`)."""
+    window = global_window(world, spec.algorithm, spec.config)
+    return row_navigator_config(spec.config, window, spec.speed_mps)
+
+
+def row_navigator_config(
+    mc: MissionConfig, window: dict[str, float], speed_mps: float | None = None
+) -> NavigatorConfig:
+    """The navigator's parameters for driving vine rows, on the planner grid ``window``.
 
     The global costmap's inflation (``row_inflation_radius_m``) reaches the middle of
     the row, so the corridor's cost valley is its centre line and the planner's path
@@ -89,10 +101,10 @@ def navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
     checker's heading tolerance is ``row_entry_yaw_tolerance_rad`` (Nav2: 0.25): the
     robot enters the next row aligned, so the walls lie one on each side of it (a
     wall crossing the robot's heading inside the box filter cannot be clustered,
-    §3.2.2). The planner's grid covers the field around the start
-    (:func:`global_window`).
+    §3.2.2). ``window`` holds the global costmap's ``width_m``, ``height_m``,
+    ``origin_x_m``, ``origin_y_m`` and ``resolution_m``; ``speed_mps`` (None: the
+    navigator default) is RPP's desired speed.
     """
-    mc = spec.config
     cfg = NavigatorConfig()
     inflation = cfg.global_costmap.inflation_layer.model_copy(
         update={
@@ -103,7 +115,6 @@ def navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
     checker = cfg.goal_checker.model_copy(
         update={"yaw_goal_tolerance": mc.row_entry_yaw_tolerance_rad}
     )
-    window = global_window(world, spec.algorithm, mc)
     cfg = cfg.model_copy(
         update={
             "global_costmap": cfg.global_costmap.model_copy(
@@ -112,9 +123,9 @@ def navigator_config(spec: MissionSpec, world: World) -> NavigatorConfig:
             "goal_checker": checker,
         }
     )
-    if spec.speed_mps is None:
+    if speed_mps is None:
         return cfg
-    controller = cfg.controller.model_copy(update={"desired_linear_vel": spec.speed_mps})
+    controller = cfg.controller.model_copy(update={"desired_linear_vel": speed_mps})
     return cfg.model_copy(update={"controller": controller})
 
 
@@ -152,8 +163,9 @@ def mission_waypoints(world: World, rows: int) -> WaypointList:
     )
 
 
-def _load_tree(spec: MissionSpec) -> BtTree:
-    source = spec.tree_file or main_tree_path(spec.algorithm)
+def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:
+    """The main tree: ``tree_file``, or the packaged tree of ``algorithm``; bad XML raises."""
+    source = tree_file or main_tree_path(algorithm)
     try:
         return load_tree(source, mission_registry())
     except TreeError as err:
@@ -191,6 +203,58 @@ def sim_config(spec: MissionSpec, world: World) -> SimConfig:
     return cfg.model_copy(update={"gnss": gnss})
 
 
+class NavigationStack:
+    """The stack without a simulator: localization, navigator and main tree.
+
+    What runs on the robot's side of the bus, fed by the simulator in a mission or
+    by a transport (``vinenav.bridge``) on a real robot. ``map → odom`` is the map
+    EKF's when GNSS is fused (the baseline), else a static identity. ``origin`` is
+    the geodetic point of ``map`` (0, 0); ``waypoints`` the GPSChecker's service.
+    """
+
+    def __init__(
+        self,
+        bus: Bus,
+        tf: TfBuffer,
+        clock: Clock,
+        *,
+        algorithm: str,
+        navigator: NavigatorConfig,
+        origin: GeodeticPoint,
+        waypoints: WaypointList,
+        rows: int,
+        config: MissionConfig,
+        tree_file: str | None = None,
+    ) -> None:
+        self.bus = bus
+        self.tf = tf
+        self.clock = clock
+        self.waypoints = waypoints
+        self.config = config
+        self.nav_frame = NAV_FRAME[algorithm]
+        use_gnss = self.nav_frame == "map"
+        self.localization = Localization(bus, tf, clock, use_gnss=use_gnss, origin=origin)
+        if not use_gnss:
+            tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
+        self.navigator = Navigator(bus, tf, clock, navigator, global_frame="map")
+        self.tree = load_main_tree(algorithm, tree_file)
+        initial_blackboard(self.tree, rows)
+
+    def attach(self, executor: Executor) -> None:
+        """Register the localization and navigator tasks; set the main tree up."""
+        self.localization.attach(executor)
+        self.navigator.attach(executor)
+        context = BtContext.of(
+            self.clock,
+            self.bus,
+            self.tf,
+            self.navigator,
+            self.waypoints,
+            mission_perception_config(self.config),
+        )
+        self.tree.setup(context)
+
+
 class MissionStack:
     """One run's components, wired on one executor (see the module docstring)."""
 
@@ -205,30 +269,24 @@ class MissionStack:
         self.sim = Simulator(
             world, self.bus, self.tf, self.clock, config=sim_config(spec, world), seed=spec.seed
         )
-        self.nav_frame = NAV_FRAME[spec.algorithm]
-        use_gnss = self.nav_frame == "map"
-        self.localization = Localization(
-            self.bus, self.tf, self.clock, use_gnss=use_gnss, origin=world.origin
+        self.stack = NavigationStack(
+            self.bus,
+            self.tf,
+            self.clock,
+            algorithm=spec.algorithm,
+            navigator=navigator_config(spec, world),
+            origin=world.origin,
+            waypoints=mission_waypoints(world, rows),
+            rows=rows,
+            config=spec.config,
+            tree_file=spec.tree_file,
         )
-        if not use_gnss:
-            self.tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
-        self.navigator = Navigator(
-            self.bus, self.tf, self.clock, navigator_config(spec, world), global_frame="map"
-        )
-        self.tree = _load_tree(spec)
-        initial_blackboard(self.tree, rows)
+        self.nav_frame = self.stack.nav_frame
+        self.localization = self.stack.localization
+        self.navigator = self.stack.navigator
+        self.tree = self.stack.tree
 
     def attach(self) -> None:
         """Register the sim, localization and navigator tasks; set the main tree up."""
         self.sim.attach(self.executor)
-        self.localization.attach(self.executor)
-        self.navigator.attach(self.executor)
-        context = BtContext.of(
-            self.clock,
-            self.bus,
-            self.tf,
-            self.navigator,
-            mission_waypoints(self.world, self.rows),
-            mission_perception_config(self.spec.config),
-        )
-        self.tree.setup(context)
+        self.stack.attach(self.executor)

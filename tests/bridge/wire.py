@@ -1,0 +1,72 @@
+"""Helpers of the bridge tests: unique DDS domains and a discovery reader."""
+
+from __future__ import annotations
+
+import os
+import time
+import zlib
+from typing import Any
+
+from cyclonedds.builtin import (
+    BuiltinDataReader,
+    BuiltinTopicDcpsParticipant,
+    BuiltinTopicDcpsPublication,
+    BuiltinTopicDcpsSubscription,
+)
+from cyclonedds.domain import DomainParticipant
+
+#: Humble's names and DDS type names of the wire, written out from the .msg packages
+#: (sensor_msgs, nav_msgs, geometry_msgs, tf2_msgs, std_msgs, visualization_msgs,
+#: rosgraph_msgs) and rmw_cyclonedds' mangling (``rt`` prefix, ``pkg::msg::dds_::T_``).
+HUMBLE_WIRE: dict[str, tuple[str, str]] = {
+    "/scan": ("rt/scan", "sensor_msgs::msg::dds_::LaserScan_"),
+    "/odom": ("rt/odom", "nav_msgs::msg::dds_::Odometry_"),
+    "/imu/data": ("rt/imu/data", "sensor_msgs::msg::dds_::Imu_"),
+    "/gps/fix": ("rt/gps/fix", "sensor_msgs::msg::dds_::NavSatFix_"),
+    "/tf": ("rt/tf", "tf2_msgs::msg::dds_::TFMessage_"),
+    "/tf_static": ("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_"),
+    "/clock": ("rt/clock", "rosgraph_msgs::msg::dds_::Clock_"),
+    "/cmd_vel": ("rt/cmd_vel", "geometry_msgs::msg::dds_::Twist_"),
+    "/plan": ("rt/plan", "nav_msgs::msg::dds_::Path_"),
+    "/goals": ("rt/goals", "geometry_msgs::msg::dds_::PoseArray_"),
+    "/row_lines": ("rt/row_lines", "visualization_msgs::msg::dds_::MarkerArray_"),
+    "/row_lines_raw": ("rt/row_lines_raw", "visualization_msgs::msg::dds_::MarkerArray_"),
+    "/row_walls": ("rt/row_walls", "sensor_msgs::msg::dds_::PointCloud2_"),
+    "/navigation_mode": ("rt/navigation_mode", "std_msgs::msg::dds_::String_"),
+    "/bt/trace": ("rt/bt/trace", "std_msgs::msg::dds_::String_"),
+    "/end_of_mission": ("rt/end_of_mission", "std_msgs::msg::dds_::Bool_"),
+    "/odometry/filtered": ("rt/odometry/filtered", "nav_msgs::msg::dds_::Odometry_"),
+    "/odometry/global": ("rt/odometry/global", "nav_msgs::msg::dds_::Odometry_"),
+}
+
+
+def unique_domain_id(label: str) -> int:
+    """A domain id in 1..230 for one test: pid and test name, so parallel runs do not meet."""
+    return 1 + zlib.crc32(f"{os.getpid()}:{label}".encode()) % 230
+
+
+def discovered(
+    participant: DomainParticipant,
+    want: set[str],
+    *,
+    timeout_s: float = 20.0,
+    kind: str = "publication",
+) -> dict[str, Any]:
+    """DcpsEndpoint per DDS topic name, polled until every name of ``want`` was seen."""
+    topic = BuiltinTopicDcpsPublication if kind == "publication" else BuiltinTopicDcpsSubscription
+    reader = BuiltinDataReader(participant, topic)
+    found: dict[str, Any] = {}
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not want <= set(found):
+        for ep in reader.take(N=256):
+            name = getattr(ep, "topic_name", None)
+            if name is not None:
+                found.setdefault(name, ep)
+        time.sleep(0.05)
+    return found
+
+
+def participants(participant: DomainParticipant) -> list[Any]:
+    """The participants discovered so far (DcpsParticipant samples)."""
+    reader = BuiltinDataReader(participant, BuiltinTopicDcpsParticipant)
+    return list(reader.take(N=256))

@@ -36,6 +36,11 @@ SECTIONS: tuple[tuple[str, str, str], ...] = (
         "rates, budget, row tuning, gnss_degraded, §4.2.2",
     ),
     ("Live view", "vinenav.live.config:LiveConfig", "run --live, replay --live"),
+    (
+        "DDS bridge",
+        "vinenav.bridge.config:BridgeConfig",
+        "vinenav drive and vinenav robot: watchdog, loop, exit; docs/robot.md",
+    ),
 )
 
 

@@ -10,4 +10,11 @@ speaks exactly that through Cyclone DDS (DESIGN.md §1: a transport above
 - :mod:`~vinenav.bridge.topics`: names, types, QoS of the wire;
   :mod:`~vinenav.bridge.cyclone`: loopback by default, ``--interface``, ``CYCLONEDDS_URI``.
 - :mod:`~vinenav.bridge.transport`: the participant, and the bus ↔ DDS link.
+- :mod:`~vinenav.bridge.pacing`: the executor on wall time or ``/clock``, and its
+  timing; :mod:`~vinenav.bridge.watchdog`: silent sensors and exits stop the robot.
+- :mod:`~vinenav.bridge.drive`: ``vinenav drive``, the stack against a robot;
+  :mod:`~vinenav.bridge.robot`: ``vinenav robot``, the simulator as one.
+- :mod:`~vinenav.bridge.config`: ``BridgeConfig``, ``DriveSpec``, ``RobotSpec``.
+
+docs/robot.md is the user's guide (Jackal names, what to launch, networks).
 """

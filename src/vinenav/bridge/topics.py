@@ -182,3 +182,16 @@ def qos(profile: QosProfile, *, reader: bool = False) -> Qos:
     if reader:
         policies.append(Policy.IgnoreLocal.Participant)
     return Qos(*policies)
+
+
+def parse_remap(rules: list[str]) -> dict[str, str]:
+    """``["/scan:=/front/scan", ...]`` (ROS' ``from:=to``) → ``{"/scan": "/front/scan"}``."""
+    out: dict[str, str] = {}
+    for rule in rules:
+        src, sep, dst = rule.partition(":=")
+        if not sep or not src or not dst:
+            raise TopicNameError(f"--remap {rule!r}: expected FROM:=TO, e.g. /scan:=/front/scan")
+        if src in out:
+            raise TopicNameError(f"--remap {src}: given twice")
+        out[src] = dst
+    return out

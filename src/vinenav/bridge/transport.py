@@ -42,6 +42,12 @@ TF_TOPIC = "/tf"
 TF_STATIC_TOPIC = "/tf_static"
 
 
+#: The Cyclone domains this process created, by id: a domain exists once per process
+#: (a second ``dds_create_domain`` for the same id is refused), so participants of
+#: the same id share it, and its configuration is the first one's.
+_DOMAINS: dict[int, Domain] = {}
+
+
 class DdsTransportError(VinenavError):
     """The participant could not be created, or a topic is not part of the wire."""
 
@@ -69,7 +75,8 @@ class DdsTransport:
                 )
         self.wire_names = {name: resolve_name(name, namespace, self.remap) for name in TOPICS}
         try:
-            self._domain = Domain(domain_id, config.xml) if config.xml is not None else None
+            if config.xml is not None and domain_id not in _DOMAINS:
+                _DOMAINS[domain_id] = Domain(domain_id, config.xml)
             self.participant = DomainParticipant(
                 domain_id, qos=Qos(Policy.Userdata(data=b"enclave=/;"))
             )
@@ -142,6 +149,10 @@ class BusLink:
         if encoded is None:
             raise DdsTransportError(f"{type(msg).__name__} on {topic} has no ROS 2 form")
         self._writer(topic).write(encoded[1])
+
+    def write_sample(self, topic: str, sample: Any) -> None:
+        """Write an IDL sample as it is (``/clock``)."""
+        self._writer(topic).write(sample)
 
     def forward(self, topics: Iterable[str]) -> None:
         """Write every future bus message of ``topics`` to DDS."""

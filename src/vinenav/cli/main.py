@@ -26,6 +26,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tree_cmd",
     "replay_cmd",
     "live_cmd",
+    "drive_cmd",
+    "robot_cmd",
 )
 
 EXIT_OK = 0

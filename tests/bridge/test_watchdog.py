@@ -38,6 +38,17 @@ def test_watchdog_reports_each_sensor_past_its_own_timeout() -> None:
     assert dog.silent(0.2) == []
 
 
+def test_a_message_older_than_its_timeout_is_late_not_heard() -> None:
+    dog = SensorWatchdog({"/scan": 0.5})
+    dog.seen("/scan", 10.0, stamp_s=9.4)  # 0.6 s old on arrival
+    assert not dog.ready
+    assert dog.late == {"/scan": 1}
+    dog.seen("/scan", 10.0, stamp_s=9.6)  # 0.4 s old: fresh enough
+    assert dog.ready
+    dog.seen("/scan", 10.7, stamp_s=10.1)  # late again: silence keeps counting from 10.0
+    assert [s.topic for s in dog.silent(10.7)] == ["/scan"]
+
+
 def test_gate_passes_commands_while_open_and_zeroes_them_while_closed() -> None:
     sent: list[Twist] = []
     gate = CommandGate(sent.append)

@@ -37,7 +37,7 @@ from vinenav.core.clock import Clock
 from vinenav.core.errors import VinenavError
 from vinenav.core.executor import Executor
 from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
-from vinenav.core.messages import Bool, LaserScan, String
+from vinenav.core.messages import Bool, Header, LaserScan, String
 from vinenav.core.tf import TfBuffer
 from vinenav.io.config import ConfigError, load_yaml
 from vinenav.mission.record import EndedBy
@@ -202,7 +202,7 @@ class DriveSession:
             sensors.append("/gps/fix")
         self.link.receive(sensors)
         self.link.receive_tf(skip_children=OWN_FRAMES)
-        self.link.on_receive = lambda topic, _msg: self.watchdog.seen(topic, self.source.now_s())
+        self.link.on_receive = self._on_receive
         self.link.forward(STACK_TOPICS)
         own = ["local", *(("base_link", "odom") if spec.publish_tf else ())]
         self.link.forward_tf(own)
@@ -224,6 +224,11 @@ class DriveSession:
 
     # ------------------------------------------------------------------ control
 
+    def _on_receive(self, topic: str, msg: object) -> None:
+        header = getattr(msg, "header", None)
+        stamp = header.stamp_s if isinstance(header, Header) else None
+        self.watchdog.seen(topic, self.source.now_s(), stamp)
+
     def request_stop(self) -> None:
         """End the drive at the next pass of the loop (SIGTERM)."""
         self._stop_requested = True
@@ -243,7 +248,13 @@ class DriveSession:
         )
 
     def _missing(self) -> str:
-        missing = [str(s) for s in self.watchdog.silent(0.0) if s.age_s is None]
+        late = self.watchdog.late
+        missing = [
+            f"{s}"
+            + (f" ({late[s.topic]} late: are the clocks synchronised?)" if s.topic in late else "")
+            for s in self.watchdog.silent(0.0)
+            if s.age_s is None
+        ]
         if self.spec.use_sim_time and not self.source.ready:
             missing.append("/clock never heard")
         scan = self.bus.latest("/scan", LaserScan)

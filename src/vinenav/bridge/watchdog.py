@@ -38,11 +38,23 @@ class SensorWatchdog:
     def __init__(self, timeouts_s: Mapping[str, float]) -> None:
         self.timeouts_s = dict(timeouts_s)
         self._last_s: dict[str, float] = {}
+        self.late: dict[str, int] = {}
+        """Messages not counted because their stamp was older than the timeout."""
 
-    def seen(self, topic: str, now_s: float) -> None:
-        """A message of ``topic`` arrived at stack time ``now_s`` (other topics ignored)."""
-        if topic in self.timeouts_s:
-            self._last_s[topic] = now_s
+    def seen(self, topic: str, now_s: float, stamp_s: float | None = None) -> None:
+        """A message of ``topic`` (other topics ignored) arrived at stack time ``now_s``.
+
+        With its ``stamp_s``: a message already older than the topic's timeout is late
+        (a congested link, a lagging loop, or clocks that disagree) and does not
+        count as heard — a scan of 1 s ago no longer shows where the walls are.
+        """
+        timeout = self.timeouts_s.get(topic)
+        if timeout is None:
+            return
+        if stamp_s is not None and now_s - stamp_s > timeout + 1e-9:
+            self.late[topic] = self.late.get(topic, 0) + 1
+            return
+        self._last_s[topic] = now_s
 
     @property
     def ready(self) -> bool:

@@ -173,3 +173,26 @@ def test_stamps_before_the_origin_are_negative_stack_times() -> None:
     base = TimeBase(10 * 1_000_000_000)
     assert base.to_stack_s(idl.Time(sec=9, nanosec=500_000_000)) == -0.5
     assert math.isclose(base.to_stack_s(idl.Time(sec=10, nanosec=1)), 1e-9)
+
+
+def test_graph_info_serialises_as_rmw_dds_common() -> None:
+    gid = list(range(16)) + [0] * 8
+    t = STORE.types
+    ref_gid = t["rmw_dds_common/msg/Gid"](data=np.array(gid, dtype=np.uint8))
+    ref = t["rmw_dds_common/msg/ParticipantEntitiesInfo"](
+        gid=ref_gid,
+        node_entities_info_seq=[
+            t["rmw_dds_common/msg/NodeEntitiesInfo"](
+                node_namespace="/",
+                node_name="vinenav_drive",
+                reader_gid_seq=[ref_gid],
+                writer_gid_seq=[],
+            )
+        ],
+    )
+    expected = bytes(STORE.serialize_cdr(ref, "rmw_dds_common/msg/ParticipantEntitiesInfo"))
+    mine = idl.ParticipantEntitiesInfo(
+        gid=idl.Gid(gid),
+        node_entities_info_seq=[idl.NodeEntitiesInfo("/", "vinenav_drive", [idl.Gid(gid)], [])],
+    )
+    assert mine.serialize() == expected

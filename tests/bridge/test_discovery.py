@@ -8,13 +8,18 @@ type name against :data:`tests.bridge.wire.HUMBLE_WIRE`, and the QoS rmw gives.
 
 from __future__ import annotations
 
+import time
+
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.qos import Policy
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
 
 from tests.bridge.wire import HUMBLE_WIRE, discovered, unique_domain_id
+from vinenav.bridge import idl
 from vinenav.bridge.cyclone import loopback_xml, select_config
-from vinenav.bridge.topics import TOPICS
-from vinenav.bridge.transport import DdsTransport
+from vinenav.bridge.topics import TOPICS, QosProfile, qos
+from vinenav.bridge.transport import GRAPH_TOPIC, DdsTransport, take_samples
 
 BEST_EFFORT = {"/scan", "/imu/data", "/gps/fix", "/clock"}
 
@@ -73,3 +78,28 @@ def test_loopback_config_binds_127_0_0_1_without_multicast() -> None:
     iface = select_config("eth0", {"CYCLONEDDS_URI": "file:///x.xml"}).xml
     assert iface is not None
     assert 'name="eth0"' in iface
+
+
+def test_the_participant_announces_a_ros_node_owning_its_endpoints() -> None:
+    domain = unique_domain_id("graph")
+    transport = DdsTransport(domain_id=domain, config=select_config(None, {}), namespace="/farm")
+    transport.announce("vinenav_drive")
+    writer = transport.writer("/cmd_vel")
+    reader = transport.reader("/scan")
+    observer = DomainParticipant(domain)
+    topic = Topic(observer, GRAPH_TOPIC, idl.ParticipantEntitiesInfo)
+    graph = DataReader(observer, topic, qos=qos(QosProfile.TF_STATIC, reader=True))
+    latest = None
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        for info in take_samples(graph, idl.ParticipantEntitiesInfo):
+            latest = info
+        if latest is not None and latest.node_entities_info_seq[0].writer_gid_seq:
+            break
+        time.sleep(0.05)
+    assert latest is not None
+    assert bytes(latest.gid.data) == transport.participant.guid.bytes + bytes(8)
+    (node,) = latest.node_entities_info_seq
+    assert (node.node_namespace, node.node_name) == ("/farm", "vinenav_drive")
+    assert [bytes(g.data)[:16] for g in node.writer_gid_seq] == [writer.guid.bytes]
+    assert [bytes(g.data)[:16] for g in node.reader_gid_seq] == [reader.guid.bytes]

@@ -33,11 +33,14 @@ from typing import Any
 
 import pytest
 import yaml
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
 
 from tests.bridge.wire import HUMBLE_WIRE, discovered, unique_domain_id
 from vinenav.bridge import idl
 from vinenav.bridge.cyclone import select_config
-from vinenav.bridge.transport import DdsTransport, take_samples
+from vinenav.bridge.topics import QosProfile, qos
+from vinenav.bridge.transport import GRAPH_TOPIC, DdsTransport, take_samples
 from vinenav.evaluation.metrics import compute_metrics
 from vinenav.mission.runner import run_mission
 from vinenav.mission.spec import MissionSpec
@@ -62,6 +65,7 @@ class Rig:
     killed_moving: bool = False
     terminated_moving: bool = False
     publications: dict[str, Any] = field(default_factory=dict)
+    nodes: set[str] = field(default_factory=set)
     robot_stdout: str = ""
 
     def metrics(self) -> dict[str, Any]:
@@ -125,6 +129,10 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
     rig = Rig(out=root / "robot", kill_out=root / "robot-kill", world_file=world_file)
     domain = unique_domain_id("hil")
     observer = DdsTransport(domain_id=domain, config=select_config(None, {}))
+    graph_topic = Topic(observer.participant, GRAPH_TOPIC, idl.ParticipantEntitiesInfo)
+    graph = DataReader(
+        observer.participant, graph_topic, qos=qos(QosProfile.TF_STATIC, reader=True)
+    )
     procs: list[subprocess.Popen[str]] = []
     try:
         dds = ("--domain-id", str(domain))
@@ -136,6 +144,8 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
         procs.append(drive)
         want = {n for n, _ in HUMBLE_WIRE.values()}
         rig.publications = discovered(observer.participant, want, timeout_s=PROCESS_TIMEOUT_S)
+        for info in take_samples(graph, idl.ParticipantEntitiesInfo):
+            rig.nodes.update(n.node_namespace + n.node_name for n in info.node_entities_info_seq)
         rig.mission_code, rig.mission_stdout = _finish(drive)
         robot.send_signal(signal.SIGINT)
         _, rig.robot_stdout = _finish(robot)
@@ -205,6 +215,8 @@ def test_hil_wire_names_and_types_are_humble_s(rig: Rig) -> None:
     for name, (dds_name, dds_type) in HUMBLE_WIRE.items():
         assert dds_name in found, name
         assert found[dds_name].type_name == dds_type, name
+    # And the ROS graph (ros_discovery_info) names both processes as nodes.
+    assert {"/vinenav_drive", "/vinenav_robot"} <= rig.nodes
 
 
 def test_killed_drive_leaves_the_robot_stopped_by_its_command_timeout(rig: Rig) -> None:

@@ -360,3 +360,33 @@ class MarkerArray(IdlStruct, typename=_dds("visualization_msgs", "MarkerArray"))
     """visualization_msgs/MarkerArray (``/row_lines``)."""
 
     markers: t.sequence[Marker] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------- rmw_dds_common
+
+
+@dataclass
+class Gid(IdlStruct, typename=_dds("rmw_dds_common", "Gid")):
+    """rmw_dds_common/Gid: an entity's DDS GUID (16 bytes), zero-padded to 24."""
+
+    data: t.array[t.uint8, 24] = field(default_factory=lambda: [0] * 24)
+
+
+@dataclass
+class NodeEntitiesInfo(IdlStruct, typename=_dds("rmw_dds_common", "NodeEntitiesInfo")):
+    """rmw_dds_common/NodeEntitiesInfo: one node and the readers and writers it owns."""
+
+    node_namespace: t.bounded_str[256] = ""
+    node_name: t.bounded_str[256] = ""
+    reader_gid_seq: t.sequence[Gid] = field(default_factory=list)
+    writer_gid_seq: t.sequence[Gid] = field(default_factory=list)
+
+
+@dataclass
+class ParticipantEntitiesInfo(
+    IdlStruct, typename=_dds("rmw_dds_common", "ParticipantEntitiesInfo")
+):
+    """rmw_dds_common/ParticipantEntitiesInfo, on ``ros_discovery_info``: the ROS graph."""
+
+    gid: Gid = field(default_factory=Gid)
+    node_entities_info_seq: t.sequence[NodeEntitiesInfo] = field(default_factory=list)

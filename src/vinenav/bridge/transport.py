@@ -11,7 +11,8 @@ written as they are published; topics it *receives* are taken by :meth:`BusLink.
 (called by the owner's loop, never from a DDS thread, so the stack stays
 single-threaded) and published on the bus, or set in the TF buffer for ``/tf``
 and ``/tf_static``. The participant carries ``enclave=/;`` in its user data, as
-an rmw participant does, so a ROS 2 graph lists it.
+an rmw participant does, and :meth:`DdsTransport.announce` names it a ROS node on
+``ros_discovery_info``.
 """
 
 from __future__ import annotations
@@ -26,14 +27,17 @@ from cyclonedds.qos import Policy, Qos
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
+from vinenav.bridge import idl
 from vinenav.bridge.codec import IDL_TYPES, Codec
 from vinenav.bridge.cyclone import DdsConfig
-from vinenav.bridge.topics import TOPICS, dds_topic_name, qos, resolve_name
+from vinenav.bridge.topics import TOPICS, QosProfile, dds_topic_name, qos, resolve_name
 from vinenav.core.bus import Bus
 from vinenav.core.errors import VinenavError
 from vinenav.core.messages import TFMessage, TransformStamped
 from vinenav.core.tf import TfBuffer, TfError
 
+#: The ROS graph's DDS topic (rmw_dds_common; no ``rt/`` prefix).
+GRAPH_TOPIC = "ros_discovery_info"
 #: DDS domain ids ROS 2 allows (ports 7400 + 250·id must fit below 65535).
 MAX_DOMAIN_ID = 232
 #: Samples taken per reader per pump.
@@ -83,6 +87,34 @@ class DdsTransport:
         except DDSException as err:
             raise DdsTransportError(f"DDS ({config.source}): {err}") from err
         self._topics: dict[str, Topic[Any]] = {}
+        self._node: tuple[str, str] | None = None
+        self._graph: DataWriter[Any] | None = None
+        self._readers: list[DataReader[Any]] = []
+        self._writers: list[DataWriter[Any]] = []
+
+    def announce(self, node_name: str) -> None:
+        """Tell the ROS graph that this participant is node ``node_name`` (under the
+        namespace) owning its readers and writers, as rmw does on ``ros_discovery_info``
+        (rmw_dds_common ``ParticipantEntitiesInfo``), so ``ros2 node list`` and
+        ``ros2 node info`` show it. Re-sent whenever an endpoint is added."""
+        ns = "/" + self.namespace.strip("/")
+        self._node = (ns, node_name)
+        topic = Topic(self.participant, GRAPH_TOPIC, idl.ParticipantEntitiesInfo)
+        self._graph = DataWriter(self.participant, topic, qos=qos(QosProfile.TF_STATIC))
+        self._announce()
+
+    def _announce(self) -> None:
+        if self._graph is None or self._node is None:
+            return
+        info = idl.NodeEntitiesInfo(
+            node_namespace=self._node[0],
+            node_name=self._node[1],
+            reader_gid_seq=[gid_of(r) for r in self._readers],
+            writer_gid_seq=[gid_of(w) for w in self._writers],
+        )
+        self._graph.write(
+            idl.ParticipantEntitiesInfo(gid=gid_of(self.participant), node_entities_info_seq=[info])
+        )
 
     def _topic(self, name: str) -> Topic[Any]:
         topic = self._topics.get(name)
@@ -97,13 +129,24 @@ class DdsTransport:
 
     def writer(self, name: str) -> DataWriter[Any]:
         """A writer of ROS topic ``name`` (our name, before namespace and remapping)."""
-        return DataWriter(self.participant, self._topic(name), qos=qos(TOPICS[name].writer_qos))
+        writer = DataWriter(self.participant, self._topic(name), qos=qos(TOPICS[name].writer_qos))
+        self._writers.append(writer)
+        self._announce()
+        return writer
 
     def reader(self, name: str) -> DataReader[Any]:
         """A reader of ROS topic ``name``; it ignores this participant's own writers."""
-        return DataReader(
+        reader = DataReader(
             self.participant, self._topic(name), qos=qos(TOPICS[name].reader_qos, reader=True)
         )
+        self._readers.append(reader)
+        self._announce()
+        return reader
+
+
+def gid_of(entity: Any) -> idl.Gid:
+    """rmw's GID of a DDS entity: its 16-byte GUID, zero-padded to 24 (rmw_cyclonedds)."""
+    return idl.Gid(data=list(entity.guid.bytes) + [0] * 8)
 
 
 def take_samples(reader: DataReader[Any], cls: type) -> list[Any]:

@@ -57,8 +57,8 @@ def domain_id(args: argparse.Namespace) -> int:
         raise VinenavError(f"ROS_DOMAIN_ID={env!r}: not an integer") from err
 
 
-def make_transport(args: argparse.Namespace) -> Any:
-    """The DDS participant for the shared options."""
+def make_transport(args: argparse.Namespace, node_name: str) -> Any:
+    """The DDS participant for the shared options, announced as ROS node ``node_name``."""
     from vinenav.bridge.cyclone import select_config
     from vinenav.bridge.topics import parse_remap
     from vinenav.bridge.transport import DdsTransport
@@ -70,6 +70,7 @@ def make_transport(args: argparse.Namespace) -> Any:
         namespace=args.namespace,
         remap=parse_remap(args.remap),
     )
+    transport.announce(node_name)
     print(f"DDS domain {transport.domain_id}, {config.source}", flush=True)
     return transport
 
@@ -139,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
         source="vinenav drive",
     )
     plan = field_plan(spec)  # bad waypoints or rows: refused before joining the domain
-    transport = make_transport(args)
+    transport = make_transport(args, "vinenav_drive")
     session = DriveSession(spec, transport, plan=plan, log=lambda line: print(line, flush=True))
     on_signals(session.request_stop)
     print(

@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         source="vinenav robot",
     )
     out = Path(args.out) if args.out else None
-    transport = make_transport(args)
+    transport = make_transport(args, "vinenav_robot")
     session = RobotSession(spec, transport, log=lambda line: print(line, flush=True))
     on_signals(session.request_stop)
     result = session.run()

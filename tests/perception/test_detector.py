@@ -22,6 +22,8 @@ WALLS = [-7.0, -4.2, -1.4, 1.4, 4.2, 7.0]
         (Pose2D(8.0, 1.0, 0.05), 0.0),
         (Pose2D(12.0, -0.8, math.pi), 0.0),  # driving the row toward −x
         (Pose2D(8.0, 0.3, 0.0), 0.7),  # navigation frame rotated against the world
+        (Pose2D(8.0, 0.3, 0.0), 2.0),  # … so that the robot drives toward −x (115°)
+        (Pose2D(12.0, -0.3, math.pi), -1.1),  # … toward +y (117°), the row driven back
     ],
 )
 def test_detects_the_two_walls_of_the_current_row(pose: Pose2D, frame_yaw: float) -> None:
@@ -77,4 +79,4 @@ def test_empty_scan_gives_no_lines() -> None:
     ],
 )
 def test_split_validity(labels: list[int], lateral: list[float], valid: bool) -> None:
-    assert split_is_valid(np.array(labels), np.array(lateral), 0.9) is valid
+    assert split_is_valid(np.array(labels) == 1, np.array(lateral) > 0.0, 0.9) is valid

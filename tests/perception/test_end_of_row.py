@@ -13,6 +13,7 @@ from vinenav.perception import (
     EndOfRowDetector,
     PerceptionError,
 )
+from vinenav.perception.end_of_row import slope_deviates
 
 AVG = RowLines(Header(0.0, "local"), RowLine(0.0, 1.2, 2.0, 18.0), RowLine(0.0, -1.2, 2.0, 18.0))
 FULL = (10, 10)
@@ -79,3 +80,16 @@ def test_not_armed_before_enough_samples_and_bad_direction() -> None:
         assert not det.update(_raw(None, None), AVG, (4, 10), 17.9)
     with pytest.raises(PerceptionError):
         det.reset(0)
+
+
+@pytest.mark.parametrize(
+    ("new_deg", "avg_deg", "deviates"), [(89.0, -89.0, False), (10.0, -30.0, True)]
+)
+def test_slope_deviation_compares_undirected_headings(
+    new_deg: float, avg_deg: float, deviates: bool
+) -> None:
+    # Lines at ±89° are 2° apart, not 178°: a steep wall flickering across the
+    # vertical is no end of row.
+    new = RowLine(math.tan(math.radians(new_deg)), 0.0, 0.0, 1.0)
+    avg = RowLine(math.tan(math.radians(avg_deg)), 0.0, 0.0, 1.0)
+    assert slope_deviates(new, avg, math.radians(20.0)) is deviates

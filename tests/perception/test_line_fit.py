@@ -1,4 +1,4 @@
-"""Least-squares wall lines and the left/right assignment (§3.2.2)."""
+"""Total-least-squares wall lines, undirected headings and the left/right side (§3.2.2)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import pytest
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import RowLine
 from vinenav.perception import assign_sides, fit_line, perpendicular_distance_m
+from vinenav.perception.line_fit import line_angle_difference_rad, signed_lateral_offset_m
 
 
 @pytest.mark.parametrize(("m", "q"), [(0.0, 1.4), (0.2, -1.4), (-1.5, 3.0), (0.01, 0.0)])
@@ -69,3 +70,65 @@ def test_two_lines_on_one_side_keep_the_nearer() -> None:
 def test_perpendicular_distance_of_a_sloped_line() -> None:
     line = RowLine(1.0, 0.0, 0.0, 1.0)  # y = x
     assert perpendicular_distance_m(line, 1.0, 0.0) == pytest.approx(math.sqrt(0.5))
+
+
+@pytest.mark.parametrize("heading_deg", [60.0, 88.0, 100.0, 120.0, -75.0])
+def test_steep_noisy_wall_keeps_its_direction(heading_deg: float) -> None:
+    # A wall at any angle to the frame: total least squares measures the spread
+    # across the line, so the direction is unbiased (ordinary least squares in y
+    # would flatten a steep line toward the x axis).
+    rng = np.random.default_rng(3)
+    psi = math.radians(heading_deg)
+    s = rng.uniform(0.0, 8.0, 300)
+    across = rng.normal(0.0, 0.05, 300)
+    pts = np.column_stack(
+        [
+            2.0 + s * math.cos(psi) - across * math.sin(psi),
+            -1.0 + s * math.sin(psi) + across * math.cos(psi),
+        ]
+    )
+    line = fit_line(pts)
+    assert line is not None
+    assert line_angle_difference_rad(math.atan(line.m), psi) < math.radians(0.5)
+    assert perpendicular_distance_m(line, 2.0, -1.0) < 0.02
+
+
+@pytest.mark.parametrize(
+    ("a_deg", "b_deg", "diff_deg"),
+    [
+        (0.0, 10.0, 10.0),
+        (89.0, -89.0, 2.0),
+        (170.0, -5.0, 5.0),
+        (45.0, 135.0, 90.0),
+        (0.0, 180.0, 0.0),
+    ],
+)
+def test_line_angles_are_undirected(a_deg: float, b_deg: float, diff_deg: float) -> None:
+    got = line_angle_difference_rad(math.radians(a_deg), math.radians(b_deg))
+    assert got == pytest.approx(math.radians(diff_deg), abs=1e-12)
+
+
+@pytest.mark.parametrize("heading_deg", [0.0, 30.0, 75.0, 100.0, 135.0, 180.0, 215.0, 250.0, 300.0])
+@pytest.mark.parametrize("tilt_deg", [0.0, 12.0, -12.0])
+def test_left_is_the_robots_left_at_any_heading(heading_deg: float, tilt_deg: float) -> None:
+    # Two walls crossing the robot's left axis 1.2 m to its left and 1.6 m to its
+    # right, tilted against its heading: the sides come from the robot's own axes
+    # (a wall at 88° beside a robot heading 100°, on the other side of the frame's
+    # y axis: reading the side from the wall's y at the robot's x, times
+    # cos(heading), gets it wrong).
+    psi = math.radians(heading_deg)
+    tilt = math.radians(tilt_deg)
+    robot = Pose2D(3.0, -2.0, psi)
+    n = (-math.sin(psi), math.cos(psi))  # the robot's left
+    walls = {}
+    for name, offset in (("left", 1.2), ("right", -1.6)):
+        px, py = robot.x_m + offset * n[0], robot.y_m + offset * n[1]
+        d = (math.cos(psi + tilt), math.sin(psi + tilt))
+        line = fit_line(np.array([[px, py], [px + d[0], py + d[1]]]))
+        assert line is not None
+        walls[name] = line
+    left, right = assign_sides([walls["right"], walls["left"]], robot)
+    assert (left, right) == (walls["left"], walls["right"])
+    c = math.cos(tilt)  # distance to a line through the probe point, tilted by `tilt`
+    assert signed_lateral_offset_m(walls["left"], robot) == pytest.approx(1.2 * c)
+    assert signed_lateral_offset_m(walls["right"], robot) == pytest.approx(-1.6 * c)

@@ -107,3 +107,29 @@ def test_wall_cloud_is_equidistant_on_each_line() -> None:
     np.testing.assert_allclose(cloud[:, 2], 0.0)
     flt.reset()
     assert flt.wall_cloud(11).shape == (0, 3)
+
+
+def _steep(heading_deg: float, offset_m: float, robot: Pose2D) -> RowLine:
+    """A line of the given heading passing ``offset_m`` left of the robot."""
+    psi = math.radians(heading_deg)
+    n = (-math.sin(robot.yaw_rad), math.cos(robot.yaw_rad))
+    px, py = robot.x_m + offset_m * n[0], robot.y_m + offset_m * n[1]
+    m = math.tan(psi)
+    return RowLine(m, py - m * px, px - 1.0, px + 1.0)
+
+
+def test_gates_work_in_the_robots_axes_for_a_row_across_the_frame() -> None:
+    # The row runs at 60° to the frame, and so does the robot: headings of 58°–62°
+    # pass the 0.15 rad gate, a wall 0.5 m farther from the robot (measured across
+    # the row) fails the 0.3 m one, and one 0.2 m farther passes.
+    robot = Pose2D(2.0, 1.0, math.radians(60.0))
+    flt = RowLinesFilter()
+    for k, heading in enumerate((58.0, 62.0, 59.0, 61.0, 60.0)):
+        lines = RowLines(
+            Header(float(k), "map"), _steep(heading, 1.2, robot), _steep(heading, -1.2, robot)
+        )
+        update = flt.update(lines, robot)
+        assert (update.left_accepted, update.right_accepted) == (True, True)
+    for offset_m, accepted in ((1.7, False), (1.4, True)):
+        lines = RowLines(Header(9.0, "map"), _steep(60.0, offset_m, robot), None)
+        assert flt.update(lines, robot).left_accepted is accepted

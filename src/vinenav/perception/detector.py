@@ -1,7 +1,8 @@
 """The per-scan row-line pipeline of §3.2.2 in one call.
 
     scan ─► box filter chain (base_link) ─► projection (nav frame) ─► EM (2 Gaussians)
-         ─► least-squares line per cluster ─► left/right by side of the robot ─► RowLines
+         ─► total-least-squares line per cluster ─► left/right by side of the robot
+         ─► RowLines
 
 EM starts from the previous scan's mixture (warm start); a split is valid only when
 each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and
@@ -28,7 +29,6 @@ from vinenav.perception.config import PerceptionConfig
 from vinenav.perception.em import (
     CannotSeparate,
     EmResult,
-    IntArray,
     Mixture,
     SeparationFailure,
     em_two_gaussians_xy,
@@ -133,7 +133,7 @@ class RowLineDetector:
                 if outcome.reason in _HOPELESS:
                     return outcome
                 continue
-            if _split_is_valid(outcome.labels == 1, left, cfg.min_side_purity):
+            if split_is_valid(outcome.labels == 1, left, cfg.min_side_purity):
                 return outcome
             outcome = CannotSeparate(
                 SeparationFailure.MIXED_SIDES, "clusters do not lie one on each side"
@@ -149,23 +149,14 @@ _HOPELESS = (
 )
 
 
-def lateral_offsets_m(points: FloatArray, robot_pose: Pose2D) -> FloatArray:
-    """Signed offset (m) of each point from the robot's heading line, + on its left."""
-    return lateral_offsets_xy(points[:, 0], points[:, 1], robot_pose)
-
-
 def lateral_offsets_xy(x: FloatArray, y: FloatArray, robot_pose: Pose2D) -> FloatArray:
-    """:func:`lateral_offsets_m` on coordinate arrays."""
+    """Signed offset (m) of each point (x, y) from the robot's heading line, + on its left."""
     c, s = math.cos(robot_pose.yaw_rad), math.sin(robot_pose.yaw_rad)
     return np.asarray(-s * (x - robot_pose.x_m) + c * (y - robot_pose.y_m))
 
 
-def side_split_init(points: FloatArray, lateral: FloatArray, reg_covar_m2: float) -> Mixture | None:
-    """Mixture of the points left and right of the robot (None if a side has < 3 points)."""
-    return _side_split_init(points, lateral > 0.0, reg_covar_m2)
-
-
 def _side_split_init(points: FloatArray, left: BoolArray, reg_covar_m2: float) -> Mixture | None:
+    """Mixture of the points left and right of the robot (None if a side has < 3 points)."""
     groups = (points[left], points[~left])
     if min(len(g) for g in groups) < 3:
         return None
@@ -180,17 +171,12 @@ def _side_split_init(points: FloatArray, left: BoolArray, reg_covar_m2: float) -
     return Mixture(means, covs, weights)
 
 
-def split_is_valid(labels: IntArray, lateral: FloatArray, min_purity: float) -> bool:
-    """True when each cluster is ≥ ``min_purity`` on one side and the two sides differ."""
-    counts = []
-    for k in (0, 1):
-        members = lateral[labels == k]
-        counts.append((len(members), int(np.count_nonzero(members > 0.0))))
-    return _sides_differ(counts, min_purity)
+def split_is_valid(in_1: BoolArray, left: BoolArray, min_purity: float) -> bool:
+    """True when each cluster is ≥ ``min_purity`` on one side and the two sides differ.
 
-
-def _split_is_valid(in_1: BoolArray, left: BoolArray, min_purity: float) -> bool:
-    """:func:`split_is_valid` for labels 0/1 given as ``labels == 1``, from counts."""
+    ``in_1``: which points EM put in cluster 1 (``labels == 1``); ``left``: which lie
+    on the robot's left.
+    """
     n = len(in_1)
     n_1 = int(np.count_nonzero(in_1))
     left_1 = int(np.count_nonzero(left & in_1))

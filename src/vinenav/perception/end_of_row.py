@@ -3,14 +3,16 @@
 Two metrics, either of which ends the row:
 
 1. **Slope deviation** — the slope of a newly detected line deviates from the averaged
-   slope beyond ``slope_deviation_rad`` (compared as headings atan m), a sign that the
+   slope beyond ``slope_deviation_rad`` (compared as undirected headings atan m, modulo
+   π), a sign that the
    clustering could not segment the walls, which happens when too few points are left
    near the end of a row. ``min_deviating_walls`` walls (default both) must deviate —
    with ``missing_line_is_deviation`` a wall absent from the scan counts as deviating —
    for ``deviation_scans`` consecutive scans.
-2. **Distance to x_max** — the robot's x in the navigation frame is within
-   ``x_end_threshold_m`` of the averaged x_max (the far end of the walls). For a row
-   driven toward −x (``direction = −1``, e.g. the baseline in ``map``) x_min is used.
+2. **Distance to x_max** — the robot's x in the navigation frame (whose x axis runs
+   along the row: ``local`` or ``row``, see :mod:`vinenav.perception.line_fit`) is
+   within ``x_end_threshold_m`` of the averaged x_max (the far end of the walls). For
+   a row driven toward −x (``direction = −1``) x_min is used.
    The farther-reaching wall counts, so one wall's missing last plants do not end the
    row early.
 
@@ -27,6 +29,7 @@ from enum import Enum
 from vinenav.core.messages import RowLine, RowLines
 from vinenav.perception.config import EndOfRowConfig
 from vinenav.perception.errors import PerceptionError
+from vinenav.perception.line_fit import line_angle_difference_rad
 from vinenav.perception.row_filter import line_heading_rad
 
 
@@ -49,10 +52,15 @@ class EndOfRowEvent:
 
 
 def slope_deviates(new: RowLine | None, average: RowLine | None, threshold_rad: float) -> bool:
-    """True when ``new`` and ``average`` differ in heading by more than the threshold."""
+    """True when ``new`` and ``average`` differ in heading by more than the threshold.
+
+    Lines are undirected: headings are compared modulo π.
+    """
     if new is None or average is None:
         return False
-    return abs(line_heading_rad(new) - line_heading_rad(average)) > threshold_rad
+    return (
+        line_angle_difference_rad(line_heading_rad(new), line_heading_rad(average)) > threshold_rad
+    )
 
 
 def row_end_x_m(average: RowLines, direction: int) -> float | None:

@@ -1,8 +1,18 @@
-"""Least-squares wall lines and left/right assignment (§3.2.2 Row Lines Approximation).
+"""Wall lines and their left/right side (§3.2.2 Row Lines Approximation).
 
-Each cluster gets y = m·x + q by ordinary least squares in the navigation frame,
-with the x extent [x_min, x_max] of its points (the thesis' line message). A line is
-*left* when it passes on the robot's +y side (REP 103: y is left of forward).
+Each cluster gets its line by total least squares (the principal axis of its points:
+the direction of least perpendicular spread), which does not depend on how the
+navigation frame is turned against the row; the line is then written as the thesis'
+message, y = m·x + q with the x extent [x_min, x_max] of its points, in the
+navigation frame. That form cannot hold a line along the frame's y axis, so the
+navigation frames are taken along the row (``local``, ``row``: a copy of the robot's
+pose at each row entry) and a line within ``_MIN_COS`` of vertical is not reported.
+
+A line is *left* when the point of it nearest the robot lies on the robot's left
+(REP 103: y is left of forward), whatever the robot's heading in the frame.
+
+Headings of lines are undirected: two lines at 89° and −89° are 2° apart
+(:func:`line_angle_difference_rad`).
 """
 
 from __future__ import annotations
@@ -17,12 +27,24 @@ from vinenav.core.messages import RowLine
 
 FloatArray = NDArray[np.float64]
 
-#: Below this x spread (m²) the least-squares slope is meaningless.
-_MIN_X_VARIANCE_M2 = 1e-12
+#: Below this spread (m² per point) the points coincide and have no direction.
+_MIN_SPREAD_M2 = 1e-12
+#: A line whose direction has |cos| below this is vertical in the frame: y = m·x + q
+#: cannot hold it (m would exceed 10⁶).
+_MIN_COS = 1e-6
+
+
+def line_angle_difference_rad(a_rad: float, b_rad: float) -> float:
+    """Angle (rad, in [0, π/2]) between two undirected lines of directions a and b."""
+    d = math.fmod(abs(a_rad - b_rad), math.pi)
+    return min(d, math.pi - d)
 
 
 def fit_line(points: FloatArray) -> RowLine | None:
-    """OLS fit y = m·x + q over (N, 2) points; None with < 2 points or no x spread."""
+    """Total-least-squares line over (N, 2) points; None with < 2 points or no direction.
+
+    Also None when the line is vertical in the frame (see the module docstring).
+    """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         return None
@@ -30,7 +52,12 @@ def fit_line(points: FloatArray) -> RowLine | None:
 
 
 def fit_line_xy(xy: FloatArray) -> RowLine | None:
-    """:func:`fit_line` on finite points given as a C-contiguous (2, N) array of x, y rows."""
+    """:func:`fit_line` on finite points given as a C-contiguous (2, N) array of x, y rows.
+
+    The principal axis of the 2×2 scatter [[sxx, sxy], [sxy, syy]] has the direction
+    θ = ½·atan2(2·sxy, sxx − syy) (the eigenvector of the larger eigenvalue), so
+    m = tan θ and the line passes through the centroid.
+    """
     n = xy.shape[1]
     if n < 2:
         return None
@@ -42,10 +69,15 @@ def fit_line_xy(xy: FloatArray) -> RowLine | None:
     my = sum_y / n
     x = xy[0]
     dx = x - mx
+    dy = xy[1] - my
     sxx = float(dx.dot(dx))
-    if sxx <= _MIN_X_VARIANCE_M2 * n:
+    syy = float(dy.dot(dy))
+    if sxx + syy <= _MIN_SPREAD_M2 * n:
         return None
-    m = float(dx.dot(xy[1] - my)) / sxx
+    theta = 0.5 * math.atan2(2.0 * float(dx.dot(dy)), sxx - syy)
+    if abs(math.cos(theta)) < _MIN_COS:
+        return None
+    m = math.tan(theta)
     x_min, x_max = float(np.minimum.reduce(x)), float(np.maximum.reduce(x))
     return RowLine(m=m, q_m=my - m * mx, x_min_m=x_min, x_max_m=x_max)
 
@@ -53,12 +85,19 @@ def fit_line_xy(xy: FloatArray) -> RowLine | None:
 def signed_lateral_offset_m(line: RowLine, pose: Pose2D) -> float:
     """Signed distance from the robot to the line, + when the line is on the robot's left.
 
-    Measured along the line's normal; its sign is the side of the line point abeam the
-    robot (x = robot x) in the robot frame.
+    The magnitude is the perpendicular distance; the sign is the side, in the robot's
+    own axes, of the line's point nearest the robot (the foot of the perpendicular),
+    so it holds at any robot heading in the frame. For a line crossing the robot's
+    heading at a right angle the foot lies straight ahead and the side is undefined
+    (reported +); such a line is no wall beside the robot.
     """
-    dy = line.y_at(pose.x_m) - pose.y_m
-    side = math.cos(pose.yaw_rad) * dy  # cross(heading, (0, dy)): + when the point is left
-    distance = abs(dy) / math.sqrt(1.0 + line.m * line.m)
+    norm = math.sqrt(1.0 + line.m * line.m)
+    # unit normal (a, b) of m·x − y + q = 0 and the robot's signed distance along it
+    a, b = line.m / norm, -1.0 / norm
+    s = a * pose.x_m + b * pose.y_m + line.q_m / norm
+    # robot → foot is −s·(a, b); its component on the robot's left axis (−sin ψ, cos ψ)
+    side = -s * (-math.sin(pose.yaw_rad) * a + math.cos(pose.yaw_rad) * b)
+    distance = abs(s)
     return math.copysign(distance, side) if side != 0.0 else distance
 
 

@@ -10,8 +10,10 @@ from the robot's by more than ``max_heading_to_robot_rad`` is implausible for a 
 beside the robot and always rejected (it comes from a bad split, e.g. a few points
 at a row end). Once a wall holds
 ``min_samples_for_gating`` samples, a new line is rejected when its heading differs
-from the average's by more than ``gate_slope_rad`` or when, abeam the robot, it lies
-more than ``gate_offset_m`` from the average line. After ``max_consecutive_rejections``
+from the average's by more than ``gate_slope_rad`` or when its signed distance from
+the robot differs from the average line's by more than ``gate_offset_m``. Headings
+are compared as undirected lines (modulo π) and distances in the robot's own axes,
+so the gates hold at any heading of the robot in the frame. After ``max_consecutive_rejections``
 rejections in a row the window is deemed stale: it is cleared and the new line starts it.
 
 Distances (eq. 3.3–3.4): d0 is the perpendicular distance from the robot to the
@@ -31,11 +33,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vinenav.core.geometry import Pose2D, wrap_angle
+from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, RowLine, RowLines
 from vinenav.perception.config import RowLinesFilterConfig
 from vinenav.perception.errors import RowLinesUnavailableError
-from vinenav.perception.line_fit import perpendicular_distance_m
+from vinenav.perception.line_fit import (
+    line_angle_difference_rad,
+    perpendicular_distance_m,
+    signed_lateral_offset_m,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -100,16 +106,15 @@ class _Wall:
         return self._average
 
     def is_outlier(self, line: RowLine, pose: Pose2D) -> bool:
-        to_robot = wrap_angle(line_heading_rad(line) - pose.yaw_rad)
-        # a line is undirected: compare modulo π
-        to_robot = min(abs(to_robot), math.pi - abs(to_robot))
-        if to_robot > self._cfg.max_heading_to_robot_rad:
+        # lines are undirected: every heading comparison is modulo π
+        heading = line_heading_rad(line)
+        if line_angle_difference_rad(heading, pose.yaw_rad) > self._cfg.max_heading_to_robot_rad:
             return True
         avg = self.average()
         if avg is None or len(self.window) < self._cfg.min_samples_for_gating:
             return False
-        heading_diff = abs(line_heading_rad(line) - line_heading_rad(avg))
-        offset_diff = abs(line.y_at(pose.x_m) - avg.y_at(pose.x_m)) / math.sqrt(1.0 + avg.m**2)
+        heading_diff = line_angle_difference_rad(heading, line_heading_rad(avg))
+        offset_diff = abs(signed_lateral_offset_m(line, pose) - signed_lateral_offset_m(avg, pose))
         return heading_diff > self._cfg.gate_slope_rad or offset_diff > self._cfg.gate_offset_m
 
     def offer(self, line: RowLine | None, pose: Pose2D) -> tuple[bool, bool]:

@@ -12,8 +12,9 @@ from vinenav.mission.nodes import mission_registry
 @pytest.mark.parametrize(
     ("algorithm", "first_children"),
     [
-        # Fig. 3.8: end of mission, GPS check, clustering, Nav.
-        ("gnss", ["EndOfMission", "GPSCheck", "Clustering", "Nav"]),
+        # Fig. 3.8: end of mission, GPS check, clustering, Nav; and the `row` frame the
+        # lines are fitted in (docs/decisions.md, "Row lines at any heading").
+        ("gnss", ["EndOfMission", "GPSCheck", "FirstRowFrame", "Clustering", "Nav"]),
         # Fig. 3.12: (down counter) end of mission, First TF, clustering, Settling, Nav.
         (
             "lidar",
@@ -39,7 +40,15 @@ def test_main_tree_shape(algorithm: str, first_children: list[str]) -> None:
         assert "GPSCheckerNodeAction" not in ids
     else:
         assert "GPSCheckerNodeAction" in ids
-        assert "FixedFramePubNodeAction" not in ids
+        assert "Delay" not in ids  # no settling: the baseline's EMA fills as it drives
+    frames = {
+        n.get_input("frame_id") for n in tree.nodes if n.node_id() == "FixedFramePubNodeAction"
+    }
+    lines_frame = "row" if algorithm == "gnss" else "local"
+    assert frames == {lines_frame}  # the frame along the row the lines are fitted in
+    for node in tree.nodes:
+        if node.node_id() in ("ClusteringNodeAction", "RowLinesNodeAction"):
+            assert node.get_input("frame_id") == lines_frame
 
 
 def test_hybrid_in_row_picks_the_end_of_row_source_before_the_row_lines() -> None:

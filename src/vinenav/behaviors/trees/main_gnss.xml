@@ -1,13 +1,18 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   Baseline (GNSS-dependent) MainBT (thesis §3.3.1, Fig. 3.8-3.10), ticked at 10 Hz (§4.2.2).
-  Navigation frame: `map`. End of row: GPSCheckerNodeAction on the row waypoints
-  (the YAML of `vinenav world waypoints`, or the mission's in-memory list).
+  Localization in `map` (GNSS fused). Row lines and goals in `row`: a copy of
+  map -> base_link taken at start and at each row entry, so the rows run along its x
+  axis at any heading of the field (y = m·x + q cannot hold a north-south row in
+  `map`; docs/decisions.md, "Row lines at any heading"). End of row:
+  GPSCheckerNodeAction on the row waypoints (the YAML of `vinenav world waypoints`,
+  or the mission's in-memory list).
 
   Blackboard keys set by the mission before the first tick:
     inrow (bool)          navigation mode: true = in-row, false = end-row
     clustering (bool)     Enable Clustering
     gps_check (bool)      GPS navigation-state detection enabled
+    first_tf (bool)       compute the `row` frame on the first tick
     goal_reached (bool)   the end-row trajectory's last goal was reached
     row_ends (int)        end waypoints reached so far (written by GPSCheckerNodeAction)
 -->
@@ -20,7 +25,17 @@
         <GPSCheckerNodeAction name="GPSChecker" waypoints_file="" threshold_m="0.3"
                               start_threshold_m="1.5" inrow="{inrow}" row_ends="{row_ends}"/>
       </Fallback>
-      <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="map"/>
+      <Fallback name="FirstRowFrame">
+        <Sequence name="ComputeFirstRowFrame">
+          <BlackboardBoolCondition name="IsFirstTF" key="{first_tf}"/>
+          <FixedFramePubNodeAction name="ComputeRowFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="row" update="true" transform="{row_transform}"/>
+          <setBlackboardBoolAction name="DisableFirstTF" key="{first_tf}" value="false"/>
+        </Sequence>
+        <FixedFramePubNodeAction name="PublishRowFrame" parent_frame="map" child_frame="base_link"
+                                 frame_id="row" update="false" transform="{row_transform}"/>
+      </Fallback>
+      <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="row"/>
       <ReactiveFallback name="Nav">
         <SubTree ID="InRow" _autoremap="true"/>
         <SubTree ID="EndRow" _autoremap="true"/>
@@ -33,8 +48,8 @@
     <PipelineSequence name="InRow">
       <BlackboardBoolCondition name="IsInrow" key="{inrow}"/>
       <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
-      <RowLinesNodeAction name="RowLines" frame_id="map" detect_end="false"/>
-      <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="map" delta_x_m="2.0"
+      <RowLinesNodeAction name="RowLines" frame_id="row" detect_end="false"/>
+      <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="row" delta_x_m="2.0"
                                goals="{goals}"/>
       <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
     </PipelineSequence>
@@ -47,15 +62,17 @@
       <ReactiveFallback name="Endrow">
         <Sequence name="GoalReachedEndrow">
           <BlackboardBoolCondition name="GoalReached" key="{goal_reached}"/>
+          <FixedFramePubNodeAction name="UpdateRowFrame" parent_frame="map" child_frame="base_link"
+                                   frame_id="row" update="true" transform="{row_transform}"/>
           <setBlackboardBoolAction name="EnableClustering" key="{clustering}" value="true"/>
           <setBlackboardBoolAction name="EnableGPSCheck" key="{gps_check}" value="true"/>
         </Sequence>
         <Sequence name="EndrowNav">
           <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
           <setBlackboardBoolAction name="DisableGPSCheck" key="{gps_check}" value="false"/>
-          <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="map"
+          <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="row"
                                    goals_number="6" theta_tot_deg="180" extra_goals="false"
-                                   first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
+                                   first_turn="auto" row_ends="{row_ends}" goals="{goals}"/>
           <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
         </Sequence>
       </ReactiveFallback>

@@ -3,7 +3,9 @@
 In row: one goal, eq. 3.3–3.4. End row: N goals on the circle of Fig. 3.7 over
 θ_tot, turning alternately left and right (serpentine, §4.2.2), plus the two extra
 goals of §3.4.3 when ``extra_goals`` is set. The maths is in
-:mod:`vinenav.behaviors.goals`.
+:mod:`vinenav.behaviors.goals`. The first turn's side is the tree's, or with
+``first_turn="auto"`` the mission plan's (:func:`vinenav.behaviors.waypoints.first_turn_side`:
+toward the plan's second row).
 """
 
 from __future__ import annotations
@@ -18,6 +20,12 @@ from vinenav.behaviors.goals import (
     row_axes,
     travel_sign,
     turn_is_left,
+)
+from vinenav.behaviors.waypoints import (
+    TurnSide,
+    WaypointList,
+    WaypointsError,
+    first_turn_side,
 )
 from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, Status
@@ -40,7 +48,9 @@ class CustomGoalUpdaterAction(BtNode):
         theta_tot_deg (in, float, default 180): θ_tot, total turn angle.
         extra_goals (in, bool, default false): add the exit and entry goals of §3.4.3.
         exit_distance_m / entry_distance_m (in, float, default 1.0 / 1.5).
-        first_turn (in, str, default ``left``): side of the first turn (§4.2.2).
+        first_turn (in, str, default ``auto``): side of the first turn (§4.2.2):
+            ``left``, ``right``, or ``auto`` = toward the second row of the mission's
+            :class:`WaypointList` (the start row comes first), ``left`` without one.
         row_ends (in, int, default ``{row_ends}``): row ends detected so far; the
             k-th turn goes to the first side for odd k, the other for even k.
         goals (out, list[PoseStamped], default ``{goals}``).
@@ -50,7 +60,7 @@ class CustomGoalUpdaterAction(BtNode):
     computed once per turn (per ``row_ends`` value): a retried end
     row gets the same goals. Returns SUCCESS with the goals written; FAILURE without
     both row lines or TF.
-    Services: Bus, TfBuffer.
+    Services: Bus, TfBuffer, optionally a :class:`WaypointList` (for ``auto``).
     """
 
     PORTS: ClassVar[tuple[Port, ...]] = (
@@ -64,7 +74,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("extra_goals", bool, default=False, description="§3.4.3 exit/entry goals"),
         input_port("exit_distance_m", float, default=1.0, description="m, exit goal ahead"),
         input_port("entry_distance_m", float, default=1.5, description="m, entry goal beyond G_N"),
-        input_port("first_turn", str, default="left", description="left | right"),
+        input_port("first_turn", str, default="auto", description="left | right | auto"),
         input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
@@ -77,6 +87,11 @@ class CustomGoalUpdaterAction(BtNode):
         self._endrow_goals: list[PoseStamped] = []
         self._inrow_turn: int | None = None
         self._inrow_sign = 1
+        plan = context.get(WaypointList)
+        try:
+            self._planned_turn: TurnSide = first_turn_side(plan) if plan else "left"
+        except WaypointsError as err:
+            raise self.error(f"first_turn auto: {err}") from err
 
     def update(self) -> Status:
         frame = str(self.get_input("frame_id"))
@@ -95,8 +110,10 @@ class CustomGoalUpdaterAction(BtNode):
             self.set_output("goals", list(self._endrow_goals))
             return Status.SUCCESS
         first = str(self.get_input("first_turn"))
+        if first == "auto":
+            first = self._planned_turn
         if first not in ("left", "right"):
-            raise self.error(f"first_turn must be left or right, got {first!r}")
+            raise self.error(f"first_turn must be left, right or auto, got {first!r}")
         try:
             if inrow and turn != self._inrow_turn:
                 # A new row: its travel direction is latched from the heading at entry,

@@ -175,7 +175,8 @@ def endrow_goals(
 def turn_is_left(row_ends_detected: int, *, first_turn_left: bool = True) -> bool:
     """Serpentine coverage: the k-th turn (k = row ends detected, 1-based) alternates sides.
 
-    The mission starts in the right-most row and turns left first (§4.2.2).
+    The thesis' mission starts in the right-most row and turns left first (§4.2.2);
+    ``first_turn_left`` is the plan's side (:func:`~vinenav.behaviors.waypoints.first_turn_side`).
     """
     if row_ends_detected < 1:
         raise GoalComputationError(f"no row end detected yet (count {row_ends_detected})")

@@ -11,6 +11,10 @@
 
 ``start`` waypoints mark where the mission enters a row (switch to in-row), ``end``
 where it leaves it (switch to end-row), in mission order.
+
+The plan also tells the side of the first headland turn (:func:`first_turn_side`:
+where the second row lies, seen from the first one driven from its start to its
+end) and, reordered by :func:`coverage_order`, a serpentine from any start row.
 """
 
 from __future__ import annotations
@@ -20,10 +24,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
+from numpy.typing import NDArray
+
 from vinenav.core.errors import VinenavError
+from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
 from vinenav.io.config import ConfigError, load_yaml
 
 WaypointKind = Literal["start", "end"]
+TurnSide = Literal["left", "right"]
 
 
 class WaypointsError(VinenavError):
@@ -81,3 +90,85 @@ def load_waypoints(path: str | Path) -> WaypointList:
     except ConfigError as err:
         raise WaypointsError(str(err)) from err
     return waypoints_from_document(doc, source=str(path))
+
+
+def waypoints_enu(waypoints: WaypointList, origin: GeodeticPoint) -> NDArray[np.float64]:
+    """(N, 2) east, north (m) of each waypoint around ``origin`` (the map frame's origin).
+
+    Waypoints carry no altitude: they are taken at the origin's.
+    """
+    return np.array(
+        [
+            geodetic_to_enu(
+                origin, GeodeticPoint(w.latitude_deg, w.longitude_deg, origin.altitude_m)
+            )
+            for w in waypoints.waypoints
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 2)
+
+
+def _row_geometry(
+    waypoints: WaypointList, start_row: int
+) -> tuple[dict[int, list[GnssWaypoint]], dict[int, float]]:
+    """Each row's waypoints, and each row's signed offset (m, + = left) from ``start_row``.
+
+    The offset is that of the row's mean waypoint from the start row's line, driven
+    from its ``start`` to its ``end`` waypoint, in the ENU plane of its start.
+    """
+    rows: dict[int, list[GnssWaypoint]] = {}
+    for w in waypoints.waypoints:
+        rows.setdefault(w.row, []).append(w)
+    first = rows.get(start_row)
+    if first is None:
+        raise WaypointsError(f"start row {start_row} has no waypoints (rows {sorted(rows)})")
+    kinds = {w.kind: w for w in first}
+    if set(kinds) != {"start", "end"}:
+        raise WaypointsError(f"start row {start_row} needs one start and one end waypoint")
+    origin = GeodeticPoint(kinds["start"].latitude_deg, kinds["start"].longitude_deg, 0.0)
+    east, north = geodetic_to_enu(
+        origin, GeodeticPoint(kinds["end"].latitude_deg, kinds["end"].longitude_deg, 0.0)
+    )
+    length = float(np.hypot(east, north))
+    if length <= 0.0:
+        raise WaypointsError(f"start row {start_row}: its start and end waypoints coincide")
+    ux, uy = east / length, north / length
+    offsets: dict[int, float] = {}
+    for row, points in rows.items():
+        xy = waypoints_enu(WaypointList(tuple(points)), origin).mean(axis=0)
+        offsets[row] = float(-uy * xy[0] + ux * xy[1])  # cross(u, p): + = left
+    return rows, offsets
+
+
+def first_turn_side(waypoints: WaypointList) -> TurnSide:
+    """The side of the first headland turn of the plan (§4.2.2 serpentine).
+
+    The plan's first row is where the mission starts; its second row lies on the
+    left or the right of the first one driven from its ``start`` to its ``end``
+    waypoint, and the first turn goes there. A plan of one row never turns: left.
+    """
+    if not waypoints.waypoints:
+        raise WaypointsError("no waypoints")
+    start_row = waypoints.waypoints[0].row
+    _rows, offsets = _row_geometry(waypoints, start_row)
+    following = [w.row for w in waypoints.waypoints if w.row != start_row]
+    if not following:
+        return "left"
+    return "left" if offsets[following[0]] > 0.0 else "right"
+
+
+def coverage_order(waypoints: WaypointList, start_row: int) -> WaypointList:
+    """The plan reordered for a serpentine that starts in ``start_row``.
+
+    The start row comes first, then the rows on the side of it that holds more rows
+    (the left on a tie, as the thesis' mission turns left first, §4.2.2), nearest
+    first; each row keeps its own ``start``/``end`` pair. Rows on the other side are
+    left out: a serpentine from a middle row cannot reach both sides. From the
+    right-most row (the thesis' start) the order is unchanged.
+    """
+    rows, offsets = _row_geometry(waypoints, start_row)
+    left = sorted((o, r) for r, o in offsets.items() if r != start_row and o > 0.0)
+    right = sorted((-o, r) for r, o in offsets.items() if r != start_row and o <= 0.0)
+    side = left if len(left) >= len(right) else right
+    order = [start_row] + [r for _o, r in side]
+    return WaypointList(tuple(w for r in order for w in rows[r]))

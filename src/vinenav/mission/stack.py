@@ -17,7 +17,12 @@ import math
 import numpy as np
 
 from vinenav.behaviors import main_tree_path
-from vinenav.behaviors.waypoints import GnssWaypoint, WaypointList
+from vinenav.behaviors.waypoints import (
+    GnssWaypoint,
+    WaypointList,
+    coverage_order,
+    waypoints_enu,
+)
 from vinenav.bt.context import BtContext
 from vinenav.bt.errors import TreeError
 from vinenav.bt.loader import load_tree
@@ -60,16 +65,21 @@ def load_mission_world(spec: MissionSpec) -> World:
 def global_window(world: World, algorithm: str, config: MissionConfig) -> dict[str, float]:
     """The planner's fixed grid: a square around the start that holds the whole field.
 
-    Its half-side is the distance from the start to the farthest plant plus the
-    headland and ``global_margin_m``, in any orientation: for position agnostic ``map``
-    is the odometry frame (the start at its origin, turned by the unknown row
-    heading). Grids wider than ``fine_grid_max_side_m`` use ``coarse_resolution_m``
-    cells to keep the planner's costmap updates cheap.
+    Sized from the mission's own inputs, never from the true plants: the waypoint
+    plan of every row of the field (:func:`mission_waypoints`, the row ends the user
+    gives) and the headland.
+    Its half-side is the distance from the start row's entry (the plan's first
+    waypoint) to the farthest waypoint, plus the headland the turns use and
+    ``global_margin_m`` (the walls half a row beyond the outer rows' centre lines,
+    the robot's start inside its row), in any orientation: for position agnostic
+    ``map`` is the odometry frame (the start at its origin, turned by the row
+    heading the stack does not know). Grids wider than ``fine_grid_max_side_m`` use
+    ``coarse_resolution_m`` cells to keep the planner's costmap updates cheap.
     """
-    start = world.start_pose()
-    centre = (start.x_m, start.y_m) if NAV_FRAME[algorithm] == "map" else (0.0, 0.0)
-    c = world.circles
-    reach = float(np.max(np.hypot(c[:, 0] - start.x_m, c[:, 1] - start.y_m) + c[:, 2]))
+    plan = waypoints_enu(mission_waypoints(world, len(world.rows)), world.origin)
+    start = plan[0]
+    centre = (float(start[0]), float(start[1])) if NAV_FRAME[algorithm] == "map" else (0.0, 0.0)
+    reach = float(np.max(np.hypot(plan[:, 0] - start[0], plan[:, 1] - start[1])))
     half = math.ceil(reach + world.config.vineyard.headland_m + config.global_margin_m)
     fine = 2 * half <= config.fine_grid_max_side_m
     return {
@@ -149,18 +159,25 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
 
 
 def mission_waypoints(world: World, rows: int) -> WaypointList:
-    """The entries and exits of the mission's ``rows`` rows as the GPSChecker's service.
+    """The mission's plan: the entries and exits of its ``rows`` rows, from the start row on.
 
-    Only the rows to cover, as the user's waypoints file would hold: the baseline's
-    mission ends at the last target row's exit, not after turning into the next row.
+    The GPSChecker's waypoint service. The world lists its rows from the right-most
+    one; :func:`coverage_order` puts the world file's ``start.row`` first and the
+    rows of the serpentine after it, so a start in the left-most row covers the rows
+    to its right and turns right first (``first_turn="auto"``). Only the first
+    ``rows`` rows of that order, as the user's waypoints file would hold: the
+    baseline's mission ends at the last target row's exit, not after turning into
+    the next row.
     """
-    return WaypointList(
+    field = WaypointList(
         tuple(
             GnssWaypoint(w.row, w.kind, w.point.latitude_deg, w.point.longitude_deg)
             for w in world.mission_waypoints()
-            if w.row <= rows
         )
     )
+    plan = coverage_order(field, world.config.start.row)
+    covered = list(dict.fromkeys(w.row for w in plan.waypoints))[:rows]
+    return WaypointList(tuple(w for w in plan.waypoints if w.row in covered))
 
 
 def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:

@@ -73,7 +73,7 @@
           <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="local"
                                    goals_number="6" theta_tot_deg="180" extra_goals="true"
                                    exit_distance_m="1.0" entry_distance_m="1.5"
-                                   first_turn="left" row_ends="{row_ends}" goals="{goals}"/>
+                                   first_turn="auto" row_ends="{row_ends}" goals="{goals}"/>
           <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
         </Sequence>
       </ReactiveFallback>

@@ -1,4 +1,4 @@
-"""The planner's grid comes from the mission's inputs, not from the true plants (item 7).
+"""The planner's grid and the plan come from the mission's inputs, not the plants (item 7).
 
 The inputs are the waypoint plan (the row ends a user gives), the start row and the
 headland; the plants — their jitter, gaps, the walls beyond the field — are ground
@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vinenav.behaviors.waypoints import first_turn_side
 from vinenav.mission.config import MissionConfig
-from vinenav.mission.stack import global_window
+from vinenav.mission.stack import global_window, mission_waypoints
 from vinenav.world import World, WorldConfig
 
 
@@ -63,3 +64,16 @@ def test_a_start_in_another_row_centres_the_grid_on_it() -> None:
 def _left_most() -> World:
     doc = {"vineyard": {"rows": 3, "row_length_m": 12.0}, "start": {"row": 3}}
     return World.from_config(WorldConfig.model_validate(doc))
+
+
+def test_the_plan_of_a_left_most_start_runs_right_and_turns_right() -> None:
+    # The stack's side of a start in the left-most of 3 rows (row 3, driven along +x):
+    # the plan covers rows 3, 2, 1, and the trees' first_turn="auto" reads "right".
+    plan = mission_waypoints(_left_most(), 3)
+    assert [w.row for w in plan.waypoints if w.kind == "start"] == [3, 2, 1]
+    assert first_turn_side(plan) == "right"
+    two = mission_waypoints(_left_most(), 2)  # --rows 2: the first two of that order
+    assert [w.row for w in two.waypoints if w.kind == "start"] == [3, 2]
+    thesis = mission_waypoints(World.from_config(WorldConfig()), 3)
+    assert [w.row for w in thesis.waypoints if w.kind == "start"] == [1, 2, 3]
+    assert first_turn_side(thesis) == "left"

@@ -7,9 +7,7 @@ per run: success, failure reason, collisions, rows completed, mission time, cent
 deviation (mean / max, from the chord-based metrics, exact for straight rows), the
 side of the first headland turn read from the true trajectory (the sign of its yaw
 change: + = left) and the run's ``trajectory.png``. Target: every run succeeds with
-0 collisions; the left-most starts turn right first, the others left. (Until the
-operator of ``mission/operator.py`` follows the plan's row order, it stops the
-left-most starts at once as ``wrong_row``: it expects rows 1, 2, …, N.)
+0 collisions; the left-most starts turn right first, the others left.
 
 ``python -m benchmarks.bench_headings [--jobs N] [--seeds N] [--out DIR]`` keeps the
 run directories (figures) in DIR; ``make bench`` runs it in a temporary directory.

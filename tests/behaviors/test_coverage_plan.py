@@ -1,9 +1,9 @@
-"""The mission plan's serpentine from any start row and the side of its first turn (§4.2.2).
+"""The side of the first turn from the mission plan, whatever its start row (§4.2.2).
 
 Plans are built like ``World.mission_waypoints``: rows numbered from the right of the
 field's direction ψ, 2.8 m apart, odd rows driven along ψ and even rows back, each
-row a ``start`` (entry) and an ``end`` (exit) waypoint. Expected orders and sides are
-read off the drawing, not computed::
+row a ``start`` (entry) and an ``end`` (exit) waypoint, put in the mission's order
+(``World.mission_order``). Expected sides are read off the drawing, not computed::
 
       row 3  ──►          ψ = 0: looking along +x, row 1 is the right-most
       row 2  ◄──
@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 
 from vinenav.behaviors import CustomGoalUpdaterAction, GnssWaypoint, WaypointList, WaypointsError
-from vinenav.behaviors.waypoints import coverage_order, first_turn_side
+from vinenav.behaviors.waypoints import first_turn_side
 from vinenav.bt import Blackboard, BtContext, Status
 from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
@@ -32,11 +32,11 @@ from .test_nodes import _Navigator, _node, _tick
 ORIGIN = GeodeticPoint(45.0628, 7.6616, 240.0)
 
 
-def _plan(rows: int, heading_deg: float, length_m: float = 12.0) -> WaypointList:
+def _plan(order: list[int], heading_deg: float, length_m: float = 12.0) -> WaypointList:
     psi = math.radians(heading_deg)
     u, n = (math.cos(psi), math.sin(psi)), (-math.sin(psi), math.cos(psi))
     out = []
-    for row in range(1, rows + 1):
+    for row in order:
         v = (row - 1) * 2.8
         ends = [(0.0, v), (length_m, v)]
         if row % 2 == 0:
@@ -53,33 +53,25 @@ def _rows(plan: WaypointList) -> list[int]:
 
 @pytest.mark.parametrize("heading_deg", [0.0, 90.0, 200.0])
 @pytest.mark.parametrize(
-    ("rows", "start_row", "order", "first_turn"),
+    ("order", "first_turn"),
     [
-        (3, 1, [1, 2, 3], "left"),  # the thesis: right-most row, left first
-        (3, 3, [3, 2, 1], "right"),  # left-most row driven along ψ: right first
-        (4, 4, [4, 3, 2, 1], "left"),  # left-most row driven back: the rows are on its left
-        (4, 2, [2, 3, 4], "right"),  # row 2 driven back: 2 rows on its right, 1 on its left
-        (1, 1, [1], "left"),  # one row never turns
+        ([1, 2, 3], "left"),  # the thesis: right-most row, left first
+        ([3, 2, 1], "right"),  # left-most of 3, driven along ψ: right first
+        ([4, 3, 2, 1], "left"),  # left-most of 4, driven back: the rows are on its left
+        ([2, 3, 4], "right"),  # row 2 driven back: rows 3, 4 lie on its right
+        ([1], "left"),  # one row never turns
     ],
 )
-def test_serpentine_from_the_start_row(
-    heading_deg: float, rows: int, start_row: int, order: list[int], first_turn: str
+def test_the_first_turn_goes_toward_the_plans_second_row(
+    heading_deg: float, order: list[int], first_turn: str
 ) -> None:
-    plan = coverage_order(_plan(rows, heading_deg), start_row)
-    assert _rows(plan) == order
-    assert first_turn_side(plan) == first_turn
-    for row in order:  # each row keeps its own entry and exit
-        assert [w.kind for w in plan.waypoints if w.row == row] == ["start", "end"]
+    assert first_turn_side(_plan(order, heading_deg)) == first_turn
 
 
-def test_the_thesis_plan_is_unchanged() -> None:
-    plan = _plan(3, 0.0)
-    assert coverage_order(plan, 1) == plan
-
-
-def test_a_start_row_without_waypoints_is_an_error() -> None:
-    with pytest.raises(WaypointsError, match="start row 5"):
-        coverage_order(_plan(3, 0.0), 5)
+def test_a_plan_without_its_first_rows_end_is_an_error() -> None:
+    plan = _plan([1, 2], 0.0)
+    with pytest.raises(WaypointsError, match="start row 1"):
+        first_turn_side(WaypointList(plan.waypoints[1:]))
 
 
 @pytest.mark.parametrize(("start_row", "turn_y_m"), [(1, 2.4), (3, -3.2)])
@@ -87,7 +79,7 @@ def test_goal_updater_auto_turns_toward_the_plans_next_row(start_row: int, turn_
     # Row lines 1.2 m left and 1.6 m right of the robot at the end of its row: the
     # circle of §3.2.3 ends 2·d0 = 2.4 m to the left or 2·d1 = 3.2 m to the right.
     clock, bus, tf, bb = Clock(), Bus(), TfBuffer(), Blackboard()
-    plan = coverage_order(_plan(3, 0.0), start_row)
+    plan = _plan([1, 2, 3] if start_row == 1 else [3, 2, 1], 0.0)
     ctx = BtContext.of(clock, bus, tf, _Navigator(), plan, blackboard=bb)
     tf.set_transform("map", "local", Pose2D(), 0.0)
     tf.set_transform("local", "base_link", Pose2D(11.5, 0.0, 0.0), 0.0)

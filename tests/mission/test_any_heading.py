@@ -86,12 +86,6 @@ def test_every_algorithm_covers_rows_at_any_heading(
     assert _first_turn_yaw_rad(result) > 0.0  # a left turn (π, or 3π with item 4's loop)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the operator (mission/operator.py RowOrder) and the metrics' targets expect "
-    "rows 1..N in that order, so a start in row 3 is stopped at once as wrong_row; they "
-    "should follow the plan (mission.stack.mission_waypoints: 3, 2, 1)",
-)
 @pytest.mark.parametrize("algorithm", ["gnss", "lidar"])
 def test_a_start_in_the_left_most_row_turns_right_first(tmp_path: Path, algorithm: str) -> None:
     result = _run(tmp_path, algorithm, 90.0, start_row=3)

@@ -14,7 +14,7 @@ where it leaves it (switch to end-row), in mission order.
 
 The plan also tells the side of the first headland turn (:func:`first_turn_side`:
 where the second row lies, seen from the first one driven from its start to its
-end) and, reordered by :func:`coverage_order`, a serpentine from any start row.
+end).
 """
 
 from __future__ import annotations
@@ -108,10 +108,8 @@ def waypoints_enu(waypoints: WaypointList, origin: GeodeticPoint) -> NDArray[np.
     ).reshape(-1, 2)
 
 
-def _row_geometry(
-    waypoints: WaypointList, start_row: int
-) -> tuple[dict[int, list[GnssWaypoint]], dict[int, float]]:
-    """Each row's waypoints, and each row's signed offset (m, + = left) from ``start_row``.
+def _row_offsets(waypoints: WaypointList, start_row: int) -> dict[int, float]:
+    """Each row's signed offset (m, + = left) from ``start_row``.
 
     The offset is that of the row's mean waypoint from the start row's line, driven
     from its ``start`` to its ``end`` waypoint, in the ENU plane of its start.
@@ -137,7 +135,7 @@ def _row_geometry(
     for row, points in rows.items():
         xy = waypoints_enu(WaypointList(tuple(points)), origin).mean(axis=0)
         offsets[row] = float(-uy * xy[0] + ux * xy[1])  # cross(u, p): + = left
-    return rows, offsets
+    return offsets
 
 
 def first_turn_side(waypoints: WaypointList) -> TurnSide:
@@ -150,25 +148,8 @@ def first_turn_side(waypoints: WaypointList) -> TurnSide:
     if not waypoints.waypoints:
         raise WaypointsError("no waypoints")
     start_row = waypoints.waypoints[0].row
-    _rows, offsets = _row_geometry(waypoints, start_row)
+    offsets = _row_offsets(waypoints, start_row)
     following = [w.row for w in waypoints.waypoints if w.row != start_row]
     if not following:
         return "left"
     return "left" if offsets[following[0]] > 0.0 else "right"
-
-
-def coverage_order(waypoints: WaypointList, start_row: int) -> WaypointList:
-    """The plan reordered for a serpentine that starts in ``start_row``.
-
-    The start row comes first, then the rows on the side of it that holds more rows
-    (the left on a tie, as the thesis' mission turns left first, §4.2.2), nearest
-    first; each row keeps its own ``start``/``end`` pair. Rows on the other side are
-    left out: a serpentine from a middle row cannot reach both sides. From the
-    right-most row (the thesis' start) the order is unchanged.
-    """
-    rows, offsets = _row_geometry(waypoints, start_row)
-    left = sorted((o, r) for r, o in offsets.items() if r != start_row and o > 0.0)
-    right = sorted((-o, r) for r, o in offsets.items() if r != start_row and o <= 0.0)
-    side = left if len(left) >= len(right) else right
-    order = [start_row] + [r for _o, r in side]
-    return WaypointList(tuple(w for r in order for w in rows[r]))

@@ -20,7 +20,6 @@ from vinenav.behaviors import main_tree_path
 from vinenav.behaviors.waypoints import (
     GnssWaypoint,
     WaypointList,
-    coverage_order,
     waypoints_enu,
 )
 from vinenav.bt.context import BtContext
@@ -159,25 +158,22 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
 
 
 def mission_waypoints(world: World, rows: int) -> WaypointList:
-    """The mission's plan: the entries and exits of its ``rows`` rows, from the start row on.
+    """The mission's plan: the entries and exits of its ``rows`` rows, in mission order.
 
-    The GPSChecker's waypoint service. The world lists its rows from the right-most
-    one; :func:`coverage_order` puts the world file's ``start.row`` first and the
-    rows of the serpentine after it, so a start in the left-most row covers the rows
-    to its right and turns right first (``first_turn="auto"``). Only the first
-    ``rows`` rows of that order, as the user's waypoints file would hold: the
-    baseline's mission ends at the last target row's exit, not after turning into
-    the next row.
+    The GPSChecker's waypoint service. The order is :meth:`World.mission_order` (the
+    world file's ``start.row`` first, then the rows of its serpentine), so a start in
+    the left-most row plans rows N, N−1, … and the trees' ``first_turn="auto"`` turns
+    right first. Only the first ``rows`` rows of that order, as the user's waypoints
+    file would hold: the baseline's mission ends at the last target row's exit, not
+    after turning into the next row.
     """
-    field = WaypointList(
-        tuple(
+    by_row: dict[int, list[GnssWaypoint]] = {}
+    for w in world.mission_waypoints():
+        by_row.setdefault(w.row, []).append(
             GnssWaypoint(w.row, w.kind, w.point.latitude_deg, w.point.longitude_deg)
-            for w in world.mission_waypoints()
         )
-    )
-    plan = coverage_order(field, world.config.start.row)
-    covered = list(dict.fromkeys(w.row for w in plan.waypoints))[:rows]
-    return WaypointList(tuple(w for w in plan.waypoints if w.row in covered))
+    order = world.mission_order()[:rows]
+    return WaypointList(tuple(w for row in order for w in by_row[row]))
 
 
 def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:

@@ -1,4 +1,4 @@
-"""Total-least-squares wall lines, undirected headings and the left/right side (§3.2.2)."""
+"""Least-squares wall lines, undirected headings and the left/right side (§3.2.2)."""
 
 from __future__ import annotations
 
@@ -70,27 +70,6 @@ def test_two_lines_on_one_side_keep_the_nearer() -> None:
 def test_perpendicular_distance_of_a_sloped_line() -> None:
     line = RowLine(1.0, 0.0, 0.0, 1.0)  # y = x
     assert perpendicular_distance_m(line, 1.0, 0.0) == pytest.approx(math.sqrt(0.5))
-
-
-@pytest.mark.parametrize("heading_deg", [60.0, 88.0, 100.0, 120.0, -75.0])
-def test_steep_noisy_wall_keeps_its_direction(heading_deg: float) -> None:
-    # A wall at any angle to the frame: total least squares measures the spread
-    # across the line, so the direction is unbiased (ordinary least squares in y
-    # would flatten a steep line toward the x axis).
-    rng = np.random.default_rng(3)
-    psi = math.radians(heading_deg)
-    s = rng.uniform(0.0, 8.0, 300)
-    across = rng.normal(0.0, 0.05, 300)
-    pts = np.column_stack(
-        [
-            2.0 + s * math.cos(psi) - across * math.sin(psi),
-            -1.0 + s * math.sin(psi) + across * math.cos(psi),
-        ]
-    )
-    line = fit_line(pts)
-    assert line is not None
-    assert line_angle_difference_rad(math.atan(line.m), psi) < math.radians(0.5)
-    assert perpendicular_distance_m(line, 2.0, -1.0) < 0.02
 
 
 @pytest.mark.parametrize(

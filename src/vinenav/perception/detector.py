@@ -1,8 +1,7 @@
 """The per-scan row-line pipeline of §3.2.2 in one call.
 
     scan ─► box filter chain (base_link) ─► projection (nav frame) ─► EM (2 Gaussians)
-         ─► total-least-squares line per cluster ─► left/right by side of the robot
-         ─► RowLines
+         ─► least-squares line per cluster ─► left/right by side of the robot ─► RowLines
 
 EM starts from the previous scan's mixture (warm start); a split is valid only when
 each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and

@@ -1,12 +1,10 @@
 """Wall lines and their left/right side (§3.2.2 Row Lines Approximation).
 
-Each cluster gets its line by total least squares (the principal axis of its points:
-the direction of least perpendicular spread), which does not depend on how the
-navigation frame is turned against the row; the line is then written as the thesis'
-message, y = m·x + q with the x extent [x_min, x_max] of its points, in the
-navigation frame. That form cannot hold a line along the frame's y axis, so the
-navigation frames are taken along the row (``local``, ``row``: a copy of the robot's
-pose at each row entry) and a line within ``_MIN_COS`` of vertical is not reported.
+Each cluster gets y = m·x + q by ordinary least squares (y on x) in the navigation
+frame, with the x extent [x_min, x_max] of its points (the thesis' line message).
+That form, and a regression in y, only suit walls along the frame's x axis, so the
+navigation frames are taken along the row (``local``, ``row``: a copy of the
+robot's pose at each row entry); a cluster without x spread is not fitted.
 
 A line is *left* when the point of it nearest the robot lies on the robot's left
 (REP 103: y is left of forward), whatever the robot's heading in the frame.
@@ -27,11 +25,8 @@ from vinenav.core.messages import RowLine
 
 FloatArray = NDArray[np.float64]
 
-#: Below this spread (m² per point) the points coincide and have no direction.
-_MIN_SPREAD_M2 = 1e-12
-#: A line whose direction has |cos| below this is vertical in the frame: y = m·x + q
-#: cannot hold it (m would exceed 10⁶).
-_MIN_COS = 1e-6
+#: Below this x spread (m²) the least-squares slope is meaningless.
+_MIN_X_VARIANCE_M2 = 1e-12
 
 
 def line_angle_difference_rad(a_rad: float, b_rad: float) -> float:
@@ -41,10 +36,7 @@ def line_angle_difference_rad(a_rad: float, b_rad: float) -> float:
 
 
 def fit_line(points: FloatArray) -> RowLine | None:
-    """Total-least-squares line over (N, 2) points; None with < 2 points or no direction.
-
-    Also None when the line is vertical in the frame (see the module docstring).
-    """
+    """OLS fit y = m·x + q over (N, 2) points; None with < 2 points or no x spread."""
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
         return None
@@ -52,12 +44,7 @@ def fit_line(points: FloatArray) -> RowLine | None:
 
 
 def fit_line_xy(xy: FloatArray) -> RowLine | None:
-    """:func:`fit_line` on finite points given as a C-contiguous (2, N) array of x, y rows.
-
-    The principal axis of the 2×2 scatter [[sxx, sxy], [sxy, syy]] has the direction
-    θ = ½·atan2(2·sxy, sxx − syy) (the eigenvector of the larger eigenvalue), so
-    m = tan θ and the line passes through the centroid.
-    """
+    """:func:`fit_line` on finite points given as a C-contiguous (2, N) array of x, y rows."""
     n = xy.shape[1]
     if n < 2:
         return None
@@ -69,15 +56,10 @@ def fit_line_xy(xy: FloatArray) -> RowLine | None:
     my = sum_y / n
     x = xy[0]
     dx = x - mx
-    dy = xy[1] - my
     sxx = float(dx.dot(dx))
-    syy = float(dy.dot(dy))
-    if sxx + syy <= _MIN_SPREAD_M2 * n:
+    if sxx <= _MIN_X_VARIANCE_M2 * n:
         return None
-    theta = 0.5 * math.atan2(2.0 * float(dx.dot(dy)), sxx - syy)
-    if abs(math.cos(theta)) < _MIN_COS:
-        return None
-    m = math.tan(theta)
+    m = float(dx.dot(xy[1] - my)) / sxx
     x_min, x_max = float(np.minimum.reduce(x)), float(np.maximum.reduce(x))
     return RowLine(m=m, q_m=my - m * mx, x_min_m=x_min, x_max_m=x_max)
 

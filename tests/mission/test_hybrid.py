@@ -38,10 +38,12 @@ def test_baseline_misses_the_row_end_under_degraded_gnss() -> None:
     spec = MissionSpec(algorithm="gnss", scenario="gnss_degraded", seed=0, rows=1, timeout_s=120)
     result = run_timed(spec)
     metrics = compute_metrics(result.record, result.world)
-    # The biased fix ends the row more than 1 m past its true end: a false detection,
-    # and the true end missed (with one row the mission then ends, the row covered).
+    # The biased fix misses the true end: it ends the row more than 1 m past it (a
+    # false detection) or not at all (the robot drives on into the headland until
+    # the operator stops it), depending on how the bias falls on the 0.3 m radius.
     endrow = metrics["endrow"]
-    assert (endrow["true_positives"], endrow["false_positives"], endrow["missed"]) == (0, 1, 1)
+    assert (endrow["true_positives"], endrow["missed"]) == (0, 1)
+    assert metrics["success"] is False
 
 
 def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:

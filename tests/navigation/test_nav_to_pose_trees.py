@@ -121,3 +121,29 @@ def test_navigate_to_pose_as_a_bt_action_of_a_mission_tree() -> None:
     assert handle is not None
     tree.halt()
     assert handle.status is GoalStatus.CANCELED
+
+
+def test_navigate_through_poses_as_a_bt_action() -> None:
+    """Nav2's ``NavigateThroughPoses`` BT node drives through its ``goals``; a request
+    the navigator refuses (no poses) is FAILURE."""
+    rig = make_rig(OPEN_GROUND)
+    start = rig.sim.ground_truth
+    tree = load_tree(
+        "<root><BehaviorTree ID='M'><NavigateThroughPoses goals='{gs}'/></BehaviorTree></root>",
+        mission_registry(),
+    )
+    goals = [pose(start.x_m + 1.5, start.y_m + 0.5), pose(start.x_m + 3.0, start.y_m)]
+    tree.blackboard.set("gs", goals)
+    tree.setup(BtContext.of(rig.clock, rig.nav, blackboard=tree.blackboard))
+    statuses: list[Status] = []
+    rig.executor.add_task(
+        "test.main_bt", 10.0, lambda _t: statuses.append(tree.tick()), priority=50
+    )
+    rig.executor.spin_until(
+        lambda: bool(statuses) and statuses[-1] is not Status.RUNNING, timeout_s=40.0
+    )
+    assert statuses[-1] is Status.SUCCESS
+    traj = rig.path()
+    assert np.hypot(traj[:, 1] - goals[0].pose.x_m, traj[:, 2] - goals[0].pose.y_m).min() < 0.4
+    tree.blackboard.set("gs", [])
+    assert tree.tick() is Status.FAILURE

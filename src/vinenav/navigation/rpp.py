@@ -3,14 +3,18 @@
 The controller of the NavBT's ``FollowPath`` (§3.2.3). Per cycle:
 
 1. prune the path to the pose nearest the robot (searched up to
-   ``max_robot_pose_search_dist`` along the path) and express it in ``base_link``;
+   ``max_robot_pose_search_dist`` along the path), keep the poses from there until the
+   first one farther from the robot than half the local costmap's larger side, and
+   express them in ``base_link`` (Nav2 ``transformGlobalPlan``; none kept: FAILURE);
 2. lookahead ``L`` = ``lookahead_dist``, or speed · ``lookahead_time`` clamped to
    [min, max] when velocity scaled; the carrot is where the path leaves the circle
    of radius ``L`` (interpolated), or the path end;
 3. curvature ``κ = 2·y_c / (x_c² + y_c²)`` of the arc through the carrot;
 4. rotate in place toward the goal heading when the carrot is within the xy goal
    tolerance, or toward the carrot when its bearing exceeds
-   ``rotate_to_heading_min_angle``; otherwise regulate the speed (curvature, cost,
+   ``rotate_to_heading_min_angle`` (within ``max_angular_accel``, and never faster than
+   ``sqrt(2·max_angular_accel·|θ|)``, the speed that can still stop at the heading:
+   Humble 1.1.20); otherwise regulate the speed (curvature, cost,
    approach) and command ``ω = v·κ``;
 5. project the command forward (up to ``max_allowed_time_to_collision_up_to_carrot``
    and never past the carrot) and refuse it if the footprint meets a lethal cell.
@@ -133,11 +137,18 @@ def rotate_to_heading(
     control_duration_s: float,
     config: RegulatedPurePursuitConfig,
 ) -> float:
-    """Angular speed toward ``angle_to_path_rad``, within ``max_angular_accel``."""
+    """Angular speed toward ``angle_to_path_rad``, within ``max_angular_accel``, slowed to
+    ``sqrt(2·max_angular_accel·|θ|)`` so that it can stop at the heading (Humble 1.1.20)."""
     sign = 1.0 if angle_to_path_rad > 0.0 else -1.0
     angular_vel = sign * config.rotate_to_heading_angular_vel
     dw = config.max_angular_accel * control_duration_s
-    return min(max(angular_vel, current_angular_vel_radps - dw), current_angular_vel_radps + dw)
+    angular_vel = min(
+        max(angular_vel, current_angular_vel_radps - dw), current_angular_vel_radps + dw
+    )
+    max_vel_to_stop = math.sqrt(2.0 * config.max_angular_accel * abs(angle_to_path_rad))
+    if abs(angular_vel) > max_vel_to_stop:
+        angular_vel = sign * max_vel_to_stop
+    return angular_vel
 
 
 def lookahead_point(path_in_robot: FloatArray, lookahead_m: float) -> FloatArray:
@@ -184,6 +195,34 @@ def prune_path(path: FloatArray, robot: Pose2D, search_dist_m: float) -> tuple[F
     d = np.hypot(candidates[:, 0] - robot.x_m, candidates[:, 1] - robot.y_m)
     nearest = int(window[int(np.argmin(d))])
     return path[nearest:], nearest
+
+
+def costmap_max_extent_m(costmap: Costmap2D) -> float:
+    """Half the larger side of the costmap (Nav2 ``getCostmapMaxExtent``), m."""
+    return max(costmap.size_x, costmap.size_y) * costmap.resolution_m / 2.0
+
+
+def transform_global_plan(
+    path: FloatArray, robot: Pose2D, *, search_dist_m: float, max_extent_m: float
+) -> tuple[FloatArray, FloatArray]:
+    """Nav2 ``transformGlobalPlan``: ``(pruned path, local plan in base_link)``.
+
+    The pruned path starts at the pose nearest the robot (within ``search_dist_m``
+    along the path); the local plan holds its poses up to, not including, the first
+    one farther than ``max_extent_m`` from the robot.
+
+    Raises:
+        ControllerError: INVALID_PATH when the path is empty or no pose is inside.
+    """
+    if len(path) == 0:
+        raise ControllerError(ControllerErrorCode.INVALID_PATH, "Received plan with zero length")
+    pruned, _ = prune_path(path, robot, search_dist_m)
+    d = np.hypot(pruned[:, 0] - robot.x_m, pruned[:, 1] - robot.y_m)
+    outside = np.flatnonzero(d > max_extent_m)
+    end = int(outside[0]) if len(outside) else len(pruned)
+    if end == 0:
+        raise ControllerError(ControllerErrorCode.INVALID_PATH, "Resulting plan has 0 poses in it.")
+    return pruned, to_robot_frame(pruned[:end], robot)
 
 
 def to_robot_frame(path: FloatArray, robot: Pose2D) -> FloatArray:
@@ -282,12 +321,17 @@ class RegulatedPurePursuit:
         inscribed_radius_m: float,
         control_duration_s: float,
     ) -> Twist:
-        """One control cycle; raises ControllerError(NO_VALID_CONTROL) before a collision."""
+        """One control cycle; raises ControllerError: NO_VALID_CONTROL before a collision,
+        INVALID_PATH when no pose of the path lies within the costmap's extent."""
         cfg = self.config
         if len(self.path) == 0:
             raise ControllerError(ControllerErrorCode.INVALID_PATH, "no path to follow")
-        self.path, _ = prune_path(self.path, robot_in_path, cfg.max_robot_pose_search_dist)
-        local = to_robot_frame(self.path, robot_in_path)
+        self.path, local = transform_global_plan(
+            self.path,
+            robot_in_path,
+            search_dist_m=cfg.max_robot_pose_search_dist,
+            max_extent_m=costmap_max_extent_m(costmap),
+        )
         lookahead = lookahead_distance(speed.linear_x_mps, cfg)
         carrot = lookahead_point(local, lookahead)
         self.last_carrot = carrot

@@ -20,7 +20,7 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Bool, Header, LaserScan, String, Twist
 from vinenav.mission.nodes import mission_registry, packaged_trees
 from vinenav.navigation.costmap import LETHAL_OBSTACLE
-from vinenav.navigation.errors import SmootherErrorCode
+from vinenav.navigation.errors import BehaviorErrorCode, SmootherErrorCode
 
 NAV2_NODES = FsPath(__file__).parent / "data" / "nav2_tree_nodes_humble.xml"
 NAV2_TREES = (
@@ -285,6 +285,7 @@ def test_assisted_teleop_scales_before_obstacles_and_ends_on_preempt() -> None:
     assert [tick(timed), tick(not_recovery)] == [R, R]
     bench.advance(1.5)
     assert [tick(timed), tick(not_recovery)] == [F, S]  # Nav2 on_aborted
+    assert bench.core.events[-1].code == BehaviorErrorCode.TIMEOUT
 
 
 def _mark(bench: Nav2Bench, points: list[tuple[float, float]]) -> None:

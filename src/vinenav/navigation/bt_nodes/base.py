@@ -52,12 +52,10 @@ def goals_array(goals: list[PoseStamped]) -> FloatArray:
     return np.array([[g.pose.x_m, g.pose.y_m, g.pose.yaw_rad] for g in goals]).reshape(-1, 3)
 
 
-class NavLeaf(BtNode):
-    """Base of the NavBT leaves: fetches the :class:`NavigationCore`, fails in one way."""
+class UsesCore(BtNode):
+    """Mixin of the nodes that act on the :class:`NavigationCore` (leaves and decorators)."""
 
-    def __init__(self, name: str = "") -> None:
-        super().__init__(name)
-        self._core: NavigationCore | None = None
+    _core: NavigationCore | None = None
 
     def on_setup(self, context: BtContext) -> None:
         """Fetch the navigation core (or the core of a Navigator in the context)."""
@@ -69,6 +67,10 @@ class NavLeaf(BtNode):
         if self._core is None:
             raise self.error("node used before setup(context=...)")
         return self._core
+
+
+class NavLeaf(UsesCore):
+    """Base of the NavBT leaves: fetches the :class:`NavigationCore`, fails in one way."""
 
     def fail(self, code: int, message: str, *, stop_robot: bool = False) -> Status:
         """FAILURE with ``code``: written to ``error_code_id`` (if declared) and recorded."""

@@ -11,33 +11,19 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
-from vinenav.bt import BtContext, BtDecorator, Port, Status, input_port
+from vinenav.bt import BtDecorator, Port, Status, input_port
 from vinenav.bt.controls import TickGen
 from vinenav.bt.errors import PortError
 from vinenav.core.geometry import Pose2D
 from vinenav.core.tf import TfError
-from vinenav.navigation.bt_nodes.base import navigation_core
+from vinenav.navigation.bt_nodes.base import UsesCore
 from vinenav.navigation.bt_nodes.goals import navigator_goals
-from vinenav.navigation.services import NavigationCore
 
 _R, _F, _S = Status.RUNNING, Status.FAILURE, Status.SUCCESS
 
 
-class _CoreDecorator(BtDecorator):
-    def __init__(self, name: str = "") -> None:
-        super().__init__(name)
-        self._core: NavigationCore | None = None
-
-    def on_setup(self, context: BtContext) -> None:
-        """Fetch the navigation core."""
-        self._core = navigation_core(context)
-
-    @property
-    def core(self) -> NavigationCore:
-        """The navigation core of the context."""
-        if self._core is None:
-            raise self.error("node used before setup(context=...)")
-        return self._core
+class _CoreDecorator(UsesCore, BtDecorator):
+    """A decorator that acts on the navigation core."""
 
 
 class DistanceController(_CoreDecorator):

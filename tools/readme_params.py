@@ -22,6 +22,11 @@ END = "<!-- /section:parameters -->"
 #: (title, "module:Class", what it configures), in the order the README shows them.
 SECTIONS: tuple[tuple[str, str, str], ...] = (
     ("World file", "vinenav.world.config:WorldConfig", "keys of a world YAML file"),
+    (
+        "World generator",
+        "vinenav.world.generator_config:GeneratorConfig",
+        "vinenav world generate: each profile's intervals, difficulty t = u^(1/lean)",
+    ),
     ("Simulator", "vinenav.sim.config:SimConfig", "robot, LiDAR, odometry, IMU, GNSS models"),
     ("Perception", "vinenav.perception.config:PerceptionConfig", "row lines, §3.2.2, §3.4.4"),
     (

@@ -27,11 +27,14 @@ from vinenav.core.messages import (
     RowLines,
 )
 from vinenav.core.tf import TfBuffer
+from vinenav.mission.config import MissionConfig
 from vinenav.mission.nodes import mission_registry
 from vinenav.mission.stack import initial_blackboard, mission_perception_config
 
 from .test_nodes import _Navigator
 
+#: Row lines are scripted (no scan): the row ends by §3.4.4's x_max test.
+X_MAX = MissionConfig(headland_end_of_row=False)
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 ORIGIN = GeodeticPoint(45.0628, 7.6616, 240.0)
 RTK = (0.02, NavSatStatus.GBAS_FIX)
@@ -61,7 +64,7 @@ class _World:
         self.tree = load_tree(main_tree_path("hybrid"), mission_registry())
         initial_blackboard(self.tree, 2)
         ctx = BtContext.of(
-            self.clock, self.bus, self.tf, self.nav, _waypoints(), mission_perception_config()
+            self.clock, self.bus, self.tf, self.nav, _waypoints(), mission_perception_config(X_MAX)
         )
         self.tree.setup(ctx)
 

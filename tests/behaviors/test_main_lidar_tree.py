@@ -16,11 +16,14 @@ from vinenav.core.clock import Clock
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Bool, Header, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
+from vinenav.mission.config import MissionConfig
 from vinenav.mission.nodes import mission_registry
 from vinenav.mission.stack import mission_perception_config
 
 from .test_nodes import _Goal, _Navigator
 
+#: Row lines are scripted (no scan): the row ends by §3.4.4's x_max test.
+X_MAX = MissionConfig(headland_end_of_row=False)
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
 
@@ -40,7 +43,9 @@ class _World:
             ("goal_reached", False),
         ):
             self.tree.blackboard.set(key, value)
-        ctx = BtContext.of(self.clock, self.bus, self.tf, self.nav, mission_perception_config())
+        ctx = BtContext.of(
+            self.clock, self.bus, self.tf, self.nav, mission_perception_config(X_MAX)
+        )
         self.tree.setup(ctx)
 
     def tick(self, x_end_m: float = 20.0) -> Status:

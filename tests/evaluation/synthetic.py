@@ -35,8 +35,12 @@ def serpentine(
     rows: int | None = None,
     short_m: float = 0.0,
     excursion_m: float = 1.5,
+    start_m: float = 0.0,
 ) -> tuple[np.ndarray, list[int]]:
-    """True poses (N, 3) of a serpentine path and the sample index of each row exit."""
+    """True poses (N, 3) of a serpentine path and the sample index of each row exit.
+
+    ``start_m``: the path begins this far into the first row (along its centre curve).
+    """
     frame = world.frame
     length = frame.length_m
     targets = world.rows[: rows or len(world.rows)]
@@ -45,7 +49,7 @@ def serpentine(
     n = 0
     for k, row in enumerate(targets):
         scale = 1.0 - frame.curvature_1pm * row.v_m
-        along = np.arange(0.0, row.length_m - short_m + 1e-9, step_m)
+        along = np.arange(start_m if k == 0 else 0.0, row.length_m - short_m + 1e-9, step_m)
         s = along / scale if row.direction > 0 else length - along / scale
         parts.append(np.column_stack([s, np.full_like(s, row.v_m + offset_m)]))
         n += len(s)

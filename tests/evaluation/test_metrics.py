@@ -48,6 +48,25 @@ def test_curved_turned_rows_offset_path_scores_its_offset() -> None:
     assert m["success"] is True
 
 
+def test_a_run_that_starts_just_beyond_the_tolerance_covers_its_start_row() -> None:
+    # the world's start is 0.5 m into the row, which on a curved row is a hair more
+    # than 0.5 m of arc: coverage is owed from where the robot was put down
+    world = make_world(vineyard=CURVED)
+    poses, exits = serpentine(world, start_m=0.5 + 1e-3)
+    m = compute_metrics(record(poses, endrow_detections=detections_at(poses, exits)), world)
+    assert m["rows"][0]["entered_at_start"] is True
+    assert m["success"] is True, m["failure_reason"]
+    # a later row entered 0.6 m late is not covered
+    late, exits = serpentine(world, start_m=0.0)
+    s, v = world.to_row_coords(late[:, :2])
+    row2 = world.row(2)
+    keep = ~(
+        (np.abs(v - row2.v_m) < 0.5) & (s > world.frame.length_m - 0.6 / (1 - 0.04 * row2.v_m))
+    )
+    m = compute_metrics(record(late[keep]), world)
+    assert m["rows"][1]["entered_at_start"] is False
+
+
 @pytest.mark.parametrize("heading_deg", [0.0, 90.0, 180.0, 270.0])
 def test_straight_rows_at_any_heading(heading_deg: float) -> None:
     m = _ideal({"heading_deg": heading_deg}, offset_m=-0.2)

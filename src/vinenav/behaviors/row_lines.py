@@ -10,12 +10,17 @@ On each tick the node publishes the averaged lines (``/row_lines``) and the arti
 wall cloud (``/row_walls``, N points per line between x_min and x_max) and, with
 ``detect_end`` (position agnostic), runs the §3.4.4 end-of-row test on the latest
 raw lines: on detection it writes ``inrow = false`` so the end-row subtree runs on
-the next tick.
+the next tick. With the headland test on (``EndOfRowConfig.headland``) it also reads
+the latest ``/scan`` in the robot's frame and the walls' axes from the last average
+both of whose walls held ``min_samples`` samples (a stray line at the row's end may
+restart a window; the walls it replaced still tell where the row runs).
 """
 
 from __future__ import annotations
 
 from typing import ClassVar
+
+import numpy as np
 
 from vinenav.behaviors.goals import travel_sign
 from vinenav.bt.context import BtContext
@@ -23,9 +28,12 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import Header, PointCloud2, RowLines
+from vinenav.core.messages import Header, LaserScan, PointCloud2, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import EndOfRowDetector, EndOfRowEvent, PerceptionConfig, RowLinesFilter
+from vinenav.perception.box_filter import valid_beams
+from vinenav.perception.headland import HeadlandView, headland_view, wall_axes
+from vinenav.perception.projection import transform_xy
 
 
 class RowLinesNodeAction(BtNode):
@@ -39,6 +47,7 @@ class RowLinesNodeAction(BtNode):
         detect_end (in, bool, default false): run the §3.4.4 end-of-row test.
         reset_after_gap_s (in, float, default 0.5): a pause in the raw lines longer
             than this restarts the filter (a new row).
+        scan_topic (in, str, default ``/scan``): the LaserScan of the headland test.
         inrow (out, bool, default ``{inrow}``): written ``false`` at the end of the row.
 
     Returns SUCCESS when both averaged lines exist, RUNNING while waiting for them.
@@ -54,6 +63,7 @@ class RowLinesNodeAction(BtNode):
         input_port("detect_end", bool, default=False, description="§3.4.4 end-of-row test"),
         input_port("reset_after_gap_s", float, default=0.5, description="s, pause that restarts"),
         input_port("robot_frame", str, default="base_link", description="robot frame"),
+        input_port("scan_topic", str, default="/scan", description="LaserScan (headland test)"),
         output_port("inrow", bool, default="{inrow}", description="navigation mode key"),
     )
 
@@ -63,6 +73,8 @@ class RowLinesNodeAction(BtNode):
         cfg = context.get(PerceptionConfig) or PerceptionConfig()
         self._filter = RowLinesFilter(cfg.filter)
         self._end = EndOfRowDetector(cfg.end_of_row)
+        self._min_samples = cfg.end_of_row.min_samples
+        self._good: RowLines | None = None
         self._frame = str(self.get_input("frame_id"))
         self._robot_frame = str(self.get_input("robot_frame"))
         self._gap_s = float(self.get_input("reset_after_gap_s"))
@@ -86,6 +98,7 @@ class RowLinesNodeAction(BtNode):
         gap = last is None or msg.header.stamp_s - last.header.stamp_s > self._gap_s
         if gap or frame_pose != self._frame_pose:
             self._filter.reset()
+            self._good = None
             self._needs_end_reset = True
             self._frame_pose = frame_pose
         self._filter.update(msg, robot)
@@ -100,6 +113,8 @@ class RowLinesNodeAction(BtNode):
             self._end.reset(travel_sign(robot.yaw_rad))
             self._needs_end_reset = False
         average = self._filter.average()
+        if average.valid and min(self._filter.samples) >= self._min_samples:
+            self._good = average
         stamp = average.header.stamp_s
         self._bus.publish(
             str(self.get_input("lines_topic")),
@@ -118,8 +133,27 @@ class RowLinesNodeAction(BtNode):
             and not self._end.detected
         ):
             self._last_used_stamp_s = raw.header.stamp_s
-            if self._end.update(raw, average, self._filter.samples, robot.x_m):
+            view = self._headland(robot) if self._end.config.headland else None
+            if self._end.update(raw, average, self._filter.samples, robot.x_m, view):
                 if self._end.event is not None:
                     self.events.append(self._end.event)
                 self.set_output("inrow", False)
         return Status.SUCCESS if average.valid else Status.RUNNING
+
+    def _headland(self, robot: Pose2D) -> HeadlandView | None:
+        """The latest scan's :class:`HeadlandView` (None without good walls, scan or TF)."""
+        good = self._good
+        axes = wall_axes(good, robot) if good is not None else None
+        scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
+        if axes is None or scan is None:
+            return None
+        try:
+            base_laser = self._tf.lookup(self._robot_frame, scan.header.frame_id)
+        except TfError:
+            return None
+        valid = valid_beams(scan)
+        angles = scan.angles_rad()[valid]
+        ranges = scan.ranges[valid]
+        xy = transform_xy(base_laser, ranges * np.cos(angles), ranges * np.sin(angles))
+        cfg = self._end.config
+        return headland_view(xy[0], xy[1], axes, cfg.headland_test, reach_m=cfg.x_end_threshold_m)

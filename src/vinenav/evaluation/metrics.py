@@ -117,12 +117,21 @@ def path_length_m(xy: FloatArray) -> float:
     return float(np.sum(np.hypot(d[:, 0], d[:, 1])))
 
 
-def _coverage(row: Row, along: FloatArray, tol_m: float, gap_m: float) -> dict[str, Any]:
-    """Whether ``along`` (metres along the row, in-corridor samples) covers the row."""
-    entry = bool(len(along)) and float(np.min(along)) <= tol_m
-    reached = bool(len(along)) and float(np.max(along)) >= row.length_m - tol_m
-    inner = np.sort(along[(along >= tol_m) & (along <= row.length_m - tol_m)])
-    marks = np.concatenate([[tol_m], inner, [row.length_m - tol_m]])
+def _coverage(
+    row: Row, along: FloatArray, tol_m: float, gap_m: float, *, start_m: float | None = None
+) -> dict[str, Any]:
+    """Whether ``along`` (metres along the row, in-corridor samples) covers the row.
+
+    ``start_m``: in the start row, how far into the row (along its mission direction)
+    the run began; coverage there is owed from the start on, whatever the tolerance
+    (a robot put down 0.5 m into a curved row starts a hair beyond 0.5 m of arc).
+    """
+    entry_m = tol_m if start_m is None else max(tol_m, start_m + 1e-6)
+    exit_m = row.length_m - tol_m
+    entry = bool(len(along)) and float(np.min(along)) <= entry_m
+    reached = bool(len(along)) and float(np.max(along)) >= exit_m
+    inner = np.sort(along[(along >= tol_m) & (along <= exit_m)])
+    marks = np.concatenate([[tol_m], inner, [exit_m]])
     max_gap = float(np.max(np.diff(marks))) if len(marks) > 1 else 0.0
     return {
         "row": row.index,
@@ -174,13 +183,16 @@ def compute_metrics(
     per_row_dev: list[dict[str, Any]] = []
     deviations: list[FloatArray] = []
     coverage: list[dict[str, Any]] = []
-    for row in targets:
+    for k, row in enumerate(targets):
         sel = row_of == row.index
         dev = np.abs(loc.v_m[sel] - row.v_m)
         deviations.append(dev)
         per_row_dev.append({"row": row.index, "samples": len(dev), **_stats(dev)})
         along = truth.along_row_m(row, loc.s_m[sel])
-        coverage.append(_coverage(row, along, cfg.row_end_tolerance_m, cfg.coverage_max_gap_m))
+        start = float(along[0]) if k == 0 and len(along) and bool(sel[0]) else None
+        coverage.append(
+            _coverage(row, along, cfg.row_end_tolerance_m, cfg.coverage_max_gap_m, start_m=start)
+        )
     rows_completed = sum(1 for c in coverage if c["covered"])
     all_covered = rows_completed == len(targets)
     failure, failure_at = _failure(record, world, targets, all_covered)

@@ -144,6 +144,12 @@ class MissionConfig(ConfigModel):
         description="§3.4.4: count a scan without one of the lines as deviating; off, a "
         "misaligned or teleoperated robot beside a wall is not at the end of the row",
     )
+    headland_end_of_row: bool = Field(
+        True,
+        description="end rows by the headland test (free ground on both sides ahead) "
+        "instead of §3.4.4's x_max test, which curved rows and aligned neighbouring "
+        "blocks defeat (docs/decisions.md)",
+    )
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",

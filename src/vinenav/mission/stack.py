@@ -152,6 +152,8 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
         update={
             "deviation_scans": mc.end_of_row_deviation_scans,
             "missing_line_is_deviation": mc.missing_line_is_deviation,
+            "near_x_end": not mc.headland_end_of_row,
+            "headland": mc.headland_end_of_row,
         }
     )
     return default.model_copy(update={"end_of_row": end})

@@ -95,8 +95,35 @@ class RowLinesFilterConfig(ConfigModel):
     )
 
 
+class HeadlandConfig(ConfigModel):
+    """The headland test (:mod:`vinenav.perception.headland`): free ground on both sides."""
+
+    headland_min_m: float = Field(
+        2.0,
+        gt=0.0,
+        le=50.0,
+        description="m, free ground along the row, on both sides across two walls, that is "
+        "a headland (shorter than the shortest headland; longer than a gap of missing plants)",
+    )
+    bin_m: float = Field(0.25, gt=0.0, le=5.0, description="m, along-row bin of the side bands")
+    min_bin_points: int = Field(
+        2, ge=1, le=1000, description="returns that make a bin occupied (one is noise)"
+    )
+    band_margin_m: float = Field(
+        0.5,
+        ge=0.0,
+        le=5.0,
+        description="m, the side bands reach this far inside the wall and beyond the next "
+        "one (canopy, jitter, a wall bending away on a curved row)",
+    )
+    behind_m: float = Field(1.0, ge=0.0, le=10.0, description="m, the bands start behind the robot")
+    scans: int = Field(
+        3, ge=1, le=1000, description="consecutive scans the headland must be seen in"
+    )
+
+
 class EndOfRowConfig(ConfigModel):
-    """End-of-row detection (§3.4.4): slope deviation or closeness to the averaged x_max."""
+    """End-of-row detection (§3.4.4): slope deviation, x_max or the headland ahead."""
 
     slope_deviation_rad: float = Field(
         0.35, gt=0.0, le=1.6, description="rad, new line heading vs the average (§3.4.4)"
@@ -119,6 +146,19 @@ class EndOfRowConfig(ConfigModel):
     )
     min_samples: int = Field(
         5, ge=1, le=1000, description="samples per wall in the window before detection is armed"
+    )
+    near_x_end: bool = Field(
+        True,
+        description="§3.4.4's x_max test; it reads the end from the lines' extent along the "
+        "frame's x axis, wrong on curved rows and before an aligned neighbouring block",
+    )
+    headland: bool = Field(
+        False,
+        description="end the row when both sides show a headland within x_end_threshold_m "
+        "ahead (vinenav.perception.headland)",
+    )
+    headland_test: HeadlandConfig = Field(
+        default_factory=HeadlandConfig, description="the headland test's parameters"
     )
 
 

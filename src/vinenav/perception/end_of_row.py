@@ -16,8 +16,17 @@ Two metrics, either of which ends the row:
    The farther-reaching wall counts, so one wall's missing last plants do not end the
    row early.
 
-Detection is armed once both walls hold ``min_samples`` samples; ``reset`` at each row
-entry forgets the state (the caller also resets the :class:`RowLinesFilter`).
+3. **Headland ahead** (``headland``, issue 12) — both sides of the robot show free
+   ground of at least ``headland_min_m`` beginning within ``x_end_threshold_m`` ahead,
+   across the robot's wall and the next one (:mod:`vinenav.perception.headland`), for
+   ``headland_test.scans`` consecutive scans. Unlike x_max it holds on curved rows and
+   before an aligned neighbouring block; the mission uses it instead of x_max.
+
+Tests 1 and 2 run while both walls hold ``min_samples`` samples; the headland test
+once they have (a window restarted by a stray line at the row's end does not disarm
+it);
+``reset`` at each row entry forgets the state (the caller also resets the
+:class:`RowLinesFilter`).
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ from enum import Enum
 from vinenav.core.messages import RowLine, RowLines
 from vinenav.perception.config import EndOfRowConfig
 from vinenav.perception.errors import PerceptionError
+from vinenav.perception.headland import HeadlandView
 from vinenav.perception.line_fit import line_angle_difference_rad
 from vinenav.perception.row_filter import line_heading_rad
 
@@ -40,6 +50,8 @@ class EndOfRowCause(Enum):
     """New lines deviated from the averaged slope for several scans."""
     NEAR_X_END = "near_x_end"
     """The robot came within the threshold of the averaged x_max (x_min going −x)."""
+    HEADLAND = "headland"
+    """Both sides showed the headland's free ground within the threshold ahead."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +92,8 @@ class EndOfRowDetector:
         self.config = config or EndOfRowConfig()
         self._direction = 1
         self._deviating = 0
+        self._headland = 0
+        self._armed = False
         self.event: EndOfRowEvent | None = None
 
     def reset(self, direction: int = 1) -> None:
@@ -88,6 +102,8 @@ class EndOfRowDetector:
             raise PerceptionError(f"direction must be +1 or -1, got {direction}")
         self._direction = direction
         self._deviating = 0
+        self._headland = 0
+        self._armed = False
         self.event = None
 
     @property
@@ -101,26 +117,39 @@ class EndOfRowDetector:
         average: RowLines,
         samples: tuple[int, int],
         robot_x_m: float,
+        headland: HeadlandView | None = None,
     ) -> bool:
-        """One scan: ``raw`` lines, the filter's ``average`` and sample counts, robot x (m)."""
+        """One scan: ``raw`` lines, the filter's ``average`` and sample counts, robot x (m).
+
+        ``headland``: this scan's :class:`HeadlandView` (used with ``config.headland``).
+        """
         if self.event is not None:
             return True
         cfg = self.config
-        if min(samples) < cfg.min_samples or not average.valid:
+        ready = min(samples) >= cfg.min_samples and average.valid
+        self._armed = self._armed or ready
+        if not self._armed:
             return False
-        bad_walls = 0
-        for new, avg in ((raw.left, average.left), (raw.right, average.right)):
-            if new is None:
-                bad_walls += int(cfg.missing_line_is_deviation)
-            elif slope_deviates(new, avg, cfg.slope_deviation_rad):
-                bad_walls += 1
-        deviating = bad_walls >= cfg.min_deviating_walls
-        self._deviating = self._deviating + 1 if deviating else 0
         stamp = raw.header.stamp_s
-        if self._deviating >= cfg.deviation_scans:
-            self.event = EndOfRowEvent(stamp, robot_x_m, EndOfRowCause.SLOPE_DEVIATION)
-            return True
-        end_x = row_end_x_m(average, self._direction)
+        if ready:
+            bad_walls = 0
+            for new, avg in ((raw.left, average.left), (raw.right, average.right)):
+                if new is None:
+                    bad_walls += int(cfg.missing_line_is_deviation)
+                elif slope_deviates(new, avg, cfg.slope_deviation_rad):
+                    bad_walls += 1
+            deviating = bad_walls >= cfg.min_deviating_walls
+            self._deviating = self._deviating + 1 if deviating else 0
+            if self._deviating >= cfg.deviation_scans:
+                self.event = EndOfRowEvent(stamp, robot_x_m, EndOfRowCause.SLOPE_DEVIATION)
+                return True
+        if cfg.headland and headland is not None:
+            seen = headland.end_m <= cfg.x_end_threshold_m
+            self._headland = self._headland + 1 if seen else 0
+            if self._headland >= cfg.headland_test.scans:
+                self.event = EndOfRowEvent(stamp, robot_x_m, EndOfRowCause.HEADLAND)
+                return True
+        end_x = row_end_x_m(average, self._direction) if cfg.near_x_end and ready else None
         if end_x is not None and math.isfinite(end_x):
             remaining = (end_x - robot_x_m) * self._direction
             if remaining <= cfg.x_end_threshold_m:

@@ -295,6 +295,34 @@ def test_gps_checker_switches_mode_and_ends_the_mission() -> None:
         assert msg.data is end
 
 
+def test_gps_checker_ends_a_row_the_robot_drives_past_beside_its_end() -> None:
+    origin = GeodeticPoint(45.0628, 7.6616, 240.0)
+    clock, bus, tf = Clock(), Bus(), TfBuffer()
+    bb = Blackboard({"inrow": True})
+    ctx = BtContext.of(clock, bus, tf, _waypoints(origin), blackboard=bb)
+    checker = _node(
+        GPSCheckerNodeAction, bb, ctx, threshold_m="0.3", start_threshold_m="1.5",
+        pass_radius_m="1.0", pass_hysteresis_m="0.2",
+    )  # fmt: skip
+
+    def at(x_m: float, y_m: float) -> bool:
+        p = enu_to_geodetic(origin, x_m, y_m)
+        bus.publish(
+            "/gps/fix",
+            NavSatFix(Header(clock.now_s, "gps"), p.latitude_deg, p.longitude_deg, 240.0),
+        )
+        assert _tick(checker) is S
+        return bool(bb.get("inrow"))
+
+    assert at(1.0, 0.0) is True  # in the row
+    # 0.5 m beside the row's line: never within 0.3 m of the end waypoint (20, 0)
+    # closest approach 0.5 m at x = 20; "away" is beyond 0.5 + 0.2 = 0.7 m
+    for x in (18.0, 19.5, 20.0, 20.3):  # d at 20.3: √(0.3² + 0.5²) = 0.583 m
+        assert at(x, 0.5) is True, x
+    assert at(20.5, 0.5) is False  # d = √(0.5² + 0.5²) = 0.707 m: passed, end row
+    assert bb.get("row_ends") == 1
+
+
 def test_waypoint_document_validation() -> None:
     doc = {"waypoints": [{"row": 1, "kind": "start", "latitude": 45.0, "longitude": 7.0}]}
     assert waypoints_from_document(doc).waypoints[0].kind == "start"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 
-from vinenav.evaluation.sweep import FACTORS, covering_design, world_document
+from vinenav.evaluation.sweep import FACTORS, covering_design, covering_runs, world_document
 from vinenav.world import World, WorldConfig
 
 
@@ -33,3 +33,13 @@ def test_every_world_of_the_design_loads_with_its_conditions() -> None:
             cond.row_spacing_m,
         )
         assert len(world.blocks) == (2 if cond.neighbour else 1)
+
+
+def test_the_suites_runs_pair_every_algorithm_with_every_level() -> None:
+    runs = covering_runs(("gnss", "lidar", "hybrid"))
+    for factor, levels in FACTORS.items():
+        seen = {(c.level(factor), a) for c, a in runs}
+        assert seen == set(itertools.product(levels, ("gnss", "lidar", "hybrid"))), factor
+    for a, b in itertools.combinations(FACTORS, 2):
+        seen = {(c.level(a), c.level(b)) for c, _alg in runs}
+        assert seen == set(itertools.product(FACTORS[a], FACTORS[b])), (a, b)

@@ -34,16 +34,22 @@ def test_hybrid_under_degraded_gnss_covers_the_field(
     assert metrics["center_deviation_m"]["mean"] <= 0.25
 
 
-def test_baseline_misses_the_row_end_under_degraded_gnss() -> None:
-    spec = MissionSpec(algorithm="gnss", scenario="gnss_degraded", seed=0, rows=1, timeout_s=120)
-    result = run_timed(spec)
-    metrics = compute_metrics(result.record, result.world)
-    # The biased fix misses the true end: it ends the row more than 1 m past it (a
-    # false detection) or not at all (the robot drives on into the headland until
-    # the operator stops it), depending on how the bias falls on the 0.3 m radius.
-    endrow = metrics["endrow"]
-    assert (endrow["true_positives"], endrow["missed"]) == (0, 1)
-    assert metrics["success"] is False
+def test_degraded_gnss_ends_the_baselines_row_late_and_the_hybrids_on_time() -> None:
+    # The biased, noisy fix reaches (or passes, GPSChecker's pass_radius_m) the end
+    # waypoint away from the true end: the baseline ends the row late; the hybrid,
+    # whose fix is not trustworthy under the canopy, ends it by the LiDAR's headland.
+    errors = {}
+    for algorithm in ("gnss", "hybrid"):
+        spec = MissionSpec(
+            algorithm=algorithm, scenario="gnss_degraded", seed=0, rows=1, timeout_s=120
+        )
+        result = run_timed(spec)
+        endrow = compute_metrics(result.record, result.world)["endrow"]
+        assert endrow["true_positives"] + endrow["false_positives"] == 1, endrow
+        errors[algorithm] = endrow["signed_error_m"]["max"]
+    assert errors["gnss"] > 0.4  # late: beyond the 0.3 m radius of the true end
+    assert abs(errors["hybrid"]) < 0.3
+    assert abs(errors["hybrid"]) < 0.5 * errors["gnss"]
 
 
 def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:

@@ -3,7 +3,8 @@
 Each tick with clustering enabled and a new ``/scan``: the box-filtered scan is
 projected into the navigation frame, split by the 2-Gaussian EM and one line fitted
 per cluster (:class:`vinenav.perception.RowLineDetector`); the lines (m, q, x_min,
-x_max) are published on ``/row_lines_raw``.
+x_max) are published on ``/row_lines_raw``. With the config's ``wall_gate_m`` the
+averaged walls of the last tick (``/row_lines``, in the same frame) gate the points.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import LaserScan
+from vinenav.core.messages import LaserScan, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import PerceptionConfig, RowLineDetector
 
@@ -27,7 +28,8 @@ class ClusteringNodeAction(BtNode):
         enable (in, bool): the *Enable Clustering* key; false → nothing is done.
         frame_id (in, str, default ``map``): the navigation frame of the lines.
         scan_topic (in, str, default ``/scan``), topic_name (in, str, default
-        ``/row_lines_raw``), robot_frame (in, str, default ``base_link``).
+        ``/row_lines_raw``), robot_frame (in, str, default ``base_link``),
+        lines_topic (in, str, default ``/row_lines``): the averaged walls of the gate.
 
     Returns SUCCESS (also when disabled or without a new scan); FAILURE when the
     navigation frame or the laser is not in TF. Services: Bus, TfBuffer, and
@@ -40,6 +42,7 @@ class ClusteringNodeAction(BtNode):
         input_port("scan_topic", str, default="/scan", description="LaserScan topic"),
         input_port("topic_name", str, default="/row_lines_raw", description="RowLines output"),
         input_port("robot_frame", str, default="base_link", description="robot frame"),
+        input_port("lines_topic", str, default="/row_lines", description="averaged RowLines"),
     )
 
     def on_setup(self, context: BtContext) -> None:
@@ -66,6 +69,9 @@ class ClusteringNodeAction(BtNode):
             self._detector.reset()  # a new navigation frame voids the EM warm start
             self._frame_pose = frame_pose
         self._last_stamp_s = scan.header.stamp_s
-        lines = self._detector.detect(scan, t_nav_laser, robot, frame_id=frame)
+        prior = self._bus.latest(str(self.get_input("lines_topic")), RowLines)
+        if prior is not None and prior.header.frame_id != frame:
+            prior = None
+        lines = self._detector.detect(scan, t_nav_laser, robot, frame_id=frame, prior=prior)
         self._bus.publish(str(self.get_input("topic_name")), lines)
         return Status.SUCCESS

@@ -4,10 +4,18 @@ At each tick, the haversine distance between the latest fix and the next waypoin
 is compared with a threshold; below it, the navigation mode switches (``start``
 waypoint → in-row, ``end`` → end-row) and the reference waypoint advances. After the
 last waypoint the mission is over: ``Bool(true)`` on ``/end_of_mission``.
+
+With ``pass_radius_m`` > 0 an ``end`` waypoint is also reached when the robot passes
+it: the fix came within ``pass_radius_m`` and then moved ``pass_hysteresis_m``
+farther away than its closest approach. The thesis' radius alone (0.3 m in the
+mission) lets a robot that runs 0.5 m beside the row's end — a curved row, missing
+plants near the end — drive on into the headland and beyond; the pass test needs
+no row direction, which a curved row's chord would get wrong.
 """
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 from vinenav.behaviors.topic_nodes import END_OF_MISSION_TOPIC
@@ -30,6 +38,10 @@ class GPSCheckerNodeAction(BtNode):
         start_threshold_m (in, float, default 0 = ``threshold_m``): the distance for row
             entries (``start``), which the end-row circle reaches from beside rather
             than through (docs/decisions.md).
+        pass_radius_m (in, float, default 0 = off): an ``end`` waypoint the fix came
+            this near is reached once the fix moves away again.
+        pass_hysteresis_m (in, float, default 0.2): how much farther than the closest
+            approach "moving away" is (above the fix noise).
         fix_topic (in, str, default ``/gps/fix``), end_topic (in, default ``/end_of_mission``).
         inrow (out, bool, default ``{inrow}``): navigation mode key.
         waypoint_index (out, int, default ``{waypoint_index}``): next waypoint.
@@ -42,6 +54,8 @@ class GPSCheckerNodeAction(BtNode):
         input_port("waypoints_file", str, default="", description="waypoint YAML file"),
         input_port("threshold_m", float, default=1.0, description="m, waypoint reached, > 0"),
         input_port("start_threshold_m", float, default=0.0, description="m, for start waypoints"),
+        input_port("pass_radius_m", float, default=0.0, description="m, end passed within"),
+        input_port("pass_hysteresis_m", float, default=0.2, description="m, moving away"),
         input_port("fix_topic", str, default="/gps/fix", description="NavSatFix topic"),
         input_port("end_topic", str, default=END_OF_MISSION_TOPIC, description="Bool topic"),
         output_port("inrow", bool, default="{inrow}", description="navigation mode key"),
@@ -55,6 +69,7 @@ class GPSCheckerNodeAction(BtNode):
         self._waypoints = load_waypoints(path) if path else context.require(WaypointList)
         self._index = 0
         self._ends = 0
+        self._closest_m = math.inf
 
     def update(self) -> Status:
         threshold = float(self.get_input("threshold_m"))
@@ -70,12 +85,22 @@ class GPSCheckerNodeAction(BtNode):
             d = haversine_m(fix.latitude_deg, fix.longitude_deg, wp.latitude_deg, wp.longitude_deg)
             start_threshold = float(self.get_input("start_threshold_m"))
             limit = start_threshold if wp.kind == "start" and start_threshold > 0.0 else threshold
-            if d < limit:
+            if d < limit or (wp.kind == "end" and self._passed(d)):
                 self.set_output("inrow", wp.kind == "start")
                 if wp.kind == "end":
                     self._ends += 1
                 self._index += 1
+                self._closest_m = math.inf
         self.set_output("waypoint_index", self._index)
         self.set_output("row_ends", self._ends)
         self._bus.publish(end_topic, Bool(self._index >= len(wps)))
         return Status.SUCCESS
+
+    def _passed(self, d_m: float) -> bool:
+        """True when the fix came within ``pass_radius_m`` and now moves away."""
+        radius = float(self.get_input("pass_radius_m"))
+        if not radius > 0.0:
+            return False
+        if d_m < radius:
+            self._closest_m = min(self._closest_m, d_m)
+        return d_m > self._closest_m + float(self.get_input("pass_hysteresis_m"))

@@ -64,17 +64,17 @@ def _pairs_of(levels: Sequence[int]) -> set[Pair]:
     return {(i, levels[i], j, levels[j]) for i, j in itertools.combinations(range(len(levels)), 2)}
 
 
-def covering_design(factors: dict[str, tuple[float | bool, ...]] | None = None) -> list[Condition]:
-    """A pairwise covering design of ``factors`` (default :data:`FACTORS`), deterministic.
+Level = float | bool | str
+
+
+def covering_rows(factors: dict[str, tuple[Level, ...]]) -> list[dict[str, Level]]:
+    """A pairwise covering design of any ``factors`` (name → levels), deterministic.
 
     The first two factors are crossed in full; the others are filled greedily. Extra
-    worlds start from the first open pair.
+    rows start from the first open pair.
     """
-    fs = factors or FACTORS
-    names = list(fs)
-    if names != list(FACTORS):
-        raise ValueError(f"factors must be {list(FACTORS)} in that order, got {names}")
-    sizes = [len(fs[n]) for n in names]
+    names = list(factors)
+    sizes = [len(factors[n]) for n in names]
     todo: set[Pair] = set()
     for i, j in itertools.combinations(range(len(names)), 2):
         todo |= {(i, a, j, b) for a in range(sizes[i]) for b in range(sizes[j])}
@@ -86,15 +86,37 @@ def covering_design(factors: dict[str, tuple[float | bool, ...]] | None = None) 
         else:
             i, a, j, b = min(todo)
             fixed = {i: a, j: b}
-        row = _fill(fixed, sizes, todo)
+        row = _fill(fixed, sizes, todo, rows)
         rows.append(row)
         todo -= _pairs_of(row)
-    return [Condition(*(fs[n][lv] for n, lv in zip(names, r, strict=True))) for r in rows]  # type: ignore[arg-type]
+    return [{n: factors[n][lv] for n, lv in zip(names, r, strict=True)} for r in rows]
 
 
-def _fill(fixed: dict[int, int], sizes: list[int], todo: set[Pair]) -> list[int]:
+def covering_design() -> list[Condition]:
+    """The sweep's worlds: a pairwise covering design of :data:`FACTORS` (30 worlds)."""
+    return [Condition(**row) for row in covering_rows(dict(FACTORS))]  # type: ignore[arg-type]
+
+
+def covering_runs(algorithms: Sequence[str]) -> list[tuple[Condition, str]]:
+    """Fewer runs than every world × every algorithm: the algorithm as one more factor.
+
+    Every pair of an algorithm and a level of any factor is in some run, and every
+    pair of levels of two world factors too (the suite's sweep: 30 runs, not 90).
+    """
+    factors: dict[str, tuple[Level, ...]] = {**FACTORS, "algorithm": tuple(algorithms)}
+    out = []
+    for row in covering_rows(factors):
+        algorithm = str(row.pop("algorithm"))
+        out.append((Condition(**row), algorithm))  # type: ignore[arg-type]
+    return out
+
+
+def _fill(
+    fixed: dict[int, int], sizes: list[int], todo: set[Pair], rows: list[list[int]]
+) -> list[int]:
     """Levels of every factor: ``fixed`` ones kept, each other the level covering most
-    open pairs with those chosen before it (the lowest level on a tie)."""
+    open pairs with those chosen before it (on a tie the one least used in ``rows``,
+    then the lowest)."""
     chosen = dict(fixed)
     for k in range(len(sizes)):
         if k in chosen:
@@ -106,7 +128,8 @@ def _fill(fixed: dict[int, int], sizes: list[int], todo: set[Pair]) -> list[int]
                 for i, lv in chosen.items()
             )
 
-        chosen[k] = max(range(sizes[k]), key=lambda lv: (gain(lv), -lv))
+        used = [sum(r[k] == lv for r in rows) for lv in range(sizes[k])]
+        chosen[k] = max(range(sizes[k]), key=lambda lv: (gain(lv), -used[lv], -lv))
     return [chosen[k] for k in range(len(sizes))]
 
 

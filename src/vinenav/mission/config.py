@@ -150,6 +150,13 @@ class MissionConfig(ConfigModel):
         "instead of §3.4.4's x_max test, which curved rows and aligned neighbouring "
         "blocks defeat (docs/decisions.md)",
     )
+    wall_gate_m: float = Field(
+        0.8,
+        ge=0.0,
+        le=10.0,
+        description="m, 0–10, clustering keeps the points this near the averaged walls "
+        "(canopy 0.5 m deep, a curved wall's bend from its chord); 0 = the thesis' boxes alone",
+    )
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",

@@ -177,6 +177,13 @@ class PerceptionConfig(ConfigModel):
         default_factory=EndOfRowConfig, description="end-of-row detection"
     )
     warm_start: bool = Field(True, description="start EM from the previous scan's mixture")
+    wall_gate_m: float = Field(
+        0.0,
+        ge=0.0,
+        le=10.0,
+        description="m, keep only the points this near the averaged walls (0 = off, the "
+        "thesis): a curved row bends the next wall into the boxes",
+    )
     min_side_purity: float = Field(
         0.9,
         ge=0.5,

@@ -3,6 +3,13 @@
     scan ─► box filter chain (base_link) ─► projection (nav frame) ─► EM (2 Gaussians)
          ─► least-squares line per cluster ─► left/right by side of the robot ─► RowLines
 
+With a ``prior`` (the averaged walls) and ``wall_gate_m`` > 0, points farther than the
+gate from both walls are dropped before EM — a tracking gate: on a curved row the
+next wall bends into the boxes ahead (0.7 m at 6 m for curvature 0.04 1/m), and in
+narrow rows it stands just beyond them. When the gate leaves fewer than
+``em.min_points`` on either side of the robot (the robot moved across the row, the
+walls ended) the ungated points are used.
+
 EM starts from the previous scan's mixture (warm start); a split is valid only when
 each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and
 the two sides differ (two walls, one on each side). An invalid warm result is retried
@@ -32,7 +39,12 @@ from vinenav.perception.em import (
     SeparationFailure,
     em_two_gaussians_xy,
 )
-from vinenav.perception.line_fit import assign_sides, fit_line_xy
+from vinenav.perception.line_fit import (
+    assign_sides,
+    fit_line_xy,
+    line_angle_difference_rad,
+    signed_lateral_offset_m,
+)
 from vinenav.perception.projection import FloatArray, transform_xy
 
 
@@ -75,11 +87,13 @@ class RowLineDetector:
         *,
         frame_id: str = "map",
         T_box_laser: Pose2D | None = None,
+        prior: RowLines | None = None,
     ) -> RowLines:
         """Row lines of one scan in the navigation frame ``frame_id``.
 
         The boxes live in ``base_link``: ``T_box_laser`` defaults to
-        ``robot_pose_in_nav⁻¹ ∘ T_nav_laser``. A wall not found is None.
+        ``robot_pose_in_nav⁻¹ ∘ T_nav_laser``. A wall not found is None. ``prior``:
+        the averaged walls in the same frame, for the wall gate.
         """
         if T_box_laser is None:
             T_box_laser = robot_pose_in_nav.inverse().compose(T_nav_laser)
@@ -97,6 +111,15 @@ class RowLineDetector:
         x, y = nav[0], nav[1]
         header = Header(scan.header.stamp_s, frame_id)
         left = lateral_offsets_xy(x, y, robot_pose_in_nav) > 0.0
+        gate = self.config.wall_gate_m
+        if gate > 0.0 and prior is not None and plausible_walls(prior, robot_pose_in_nav):
+            keep = wall_gate(x, y, prior, gate)
+            n_left = int(np.count_nonzero(keep & left))
+            n_right = int(np.count_nonzero(keep & ~left))
+            if min(n_left, n_right) >= self.config.em.min_points:
+                nav = nav.compress(keep, axis=1)
+                self._last_nav = nav
+                x, y, left = nav[0], nav[1], left.compress(keep)
         result = self._cluster(x, y, left)
         self.last_em = result
         if isinstance(result, CannotSeparate):
@@ -146,6 +169,29 @@ _HOPELESS = (
     SeparationFailure.NON_FINITE,
     SeparationFailure.COLLINEAR,
 )
+
+
+#: rad, walls whose headings differ more are no row to gate with (a stray line).
+_GATE_MAX_ANGLE_RAD = 0.2
+
+
+def plausible_walls(walls: RowLines, robot: Pose2D) -> bool:
+    """Two walls, near-parallel, one on each side of the robot: a row to gate with."""
+    left, right = walls.left, walls.right
+    if left is None or right is None:
+        return False
+    angle = line_angle_difference_rad(math.atan(left.m), math.atan(right.m))
+    sides = signed_lateral_offset_m(left, robot) * signed_lateral_offset_m(right, robot)
+    return angle <= _GATE_MAX_ANGLE_RAD and sides < 0.0
+
+
+def wall_gate(x: FloatArray, y: FloatArray, walls: RowLines, gate_m: float) -> BoolArray:
+    """True for the points within ``gate_m`` (perpendicular) of either wall line."""
+    keep = np.zeros(len(x), dtype=bool)
+    for line in (walls.left, walls.right):
+        if line is not None:
+            keep |= np.abs(line.m * x - y + line.q_m) <= gate_m * math.sqrt(1.0 + line.m * line.m)
+    return keep
 
 
 def lateral_offsets_xy(x: FloatArray, y: FloatArray, robot_pose: Pose2D) -> FloatArray:

@@ -23,7 +23,8 @@
       <Fallback name="GPSCheck">
         <BlackboardBoolCondition name="IsGPSCheckDisabled" key="{gps_check}" expected="false"/>
         <GPSCheckerNodeAction name="GPSChecker" waypoints_file="" threshold_m="0.3"
-                              start_threshold_m="1.5" inrow="{inrow}" row_ends="{row_ends}"/>
+                              start_threshold_m="1.5" pass_radius_m="1.0"
+                              inrow="{inrow}" row_ends="{row_ends}"/>
       </Fallback>
       <Fallback name="FirstRowFrame">
         <Sequence name="ComputeFirstRowFrame">

@@ -67,6 +67,23 @@ def test_row_ends_heading_and_serpentine_order() -> None:
         assert math.hypot(e - w.x_m, n - w.y_m) < 1e-6
 
 
+def test_waypoints_from_a_left_most_start_run_in_its_mission_order() -> None:
+    # start in row 3 of 3: the plan (the waypoints file, the figure's numbers) is
+    # row 3 first, driven from its start, then rows 2 and 1
+    world = World.from_config(
+        WorldConfig.model_validate({"vineyard": {"rows": 3}, "start": {"row": 3}})
+    )
+    wps = world.mission_waypoints()
+    assert [(w.row, w.kind) for w in wps] == [
+        (3, "start"), (3, "end"), (2, "start"), (2, "end"), (1, "start"), (1, "end"),
+    ]  # fmt: skip
+    start = world.start_pose()
+    assert math.hypot(wps[0].x_m - start.x_m, wps[0].y_m - start.y_m) < 1.0
+    # each exit is the next entry's neighbour across the headland, not the far end
+    for exit_, entry in zip(wps[1::2], wps[2::2], strict=False):
+        assert math.hypot(exit_.x_m - entry.x_m, exit_.y_m - entry.y_m) == pytest.approx(2.8)
+
+
 def test_curved_rows_are_concentric_arcs() -> None:
     kappa = 0.02
     world = make(curvature_1pm=kappa, row_length_m=30.0)

@@ -271,10 +271,12 @@ class World:
     def mission_waypoints(self) -> list[MissionWaypoint]:
         """Entry and exit of every row in serpentine mission order (§3.3.3, §4.2.2).
 
+        The order is :meth:`mission_order`: the start row first (row 1 in the thesis).
+
         ``kind`` is ``start`` where the mission enters a row and ``end`` where it leaves.
         """
         out: list[MissionWaypoint] = []
-        for row in self.rows:
+        for row in (self.row(i) for i in self.mission_order()):
             ends: tuple[tuple[WaypointKind, FloatArray], ...] = (
                 ("start", row.entry_xy()),
                 ("end", row.exit_xy()),

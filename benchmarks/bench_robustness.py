@@ -11,6 +11,9 @@ the target (every run succeeds, 0 collisions, 0 ``left_field``).
 ``python -m benchmarks.bench_robustness [--rows N] [--length M] [--seeds N] [--jobs N]
 [--out DIR] [--report FILE]`` keeps the runs in DIR; ``--report`` writes the
 Markdown results page (docs/results/robustness.md) with its figures beside it.
+``--long`` runs the long-row set instead: :data:`LONG_CONDITIONS`, 4 rows of
+``--length`` (100 m by default there), every algorithm — field-length rows, where a
+missed row end or a lost wall shows.
 """
 
 from __future__ import annotations
@@ -27,14 +30,28 @@ from vinenav.evaluation.sweep import Condition, covering_design, world_document
 
 ALGORITHMS = ("gnss", "lidar", "hybrid")
 
+#: Long rows: realistic bends for 100–150 m rows (0.01 1/m turns a 100 m row 57°).
+LONG_CONDITIONS = (
+    Condition(0.0, 0.0, 2.8, 5.0, 0.0, False),
+    Condition(90.0, 0.01, 2.2, 2.5, 0.3, True),
+    Condition(135.0, -0.005, 1.9, 5.0, 0.3, False),
+    Condition(270.0, 0.005, 2.8, 2.5, 0.0, True),
+)
+
 
 def run_sweep(
-    out_dir: Path, *, rows: int, length_m: float, seeds: int, jobs: int
+    out_dir: Path,
+    *,
+    rows: int,
+    length_m: float,
+    seeds: int,
+    jobs: int,
+    design: tuple[Condition, ...] | None = None,
 ) -> list[dict[str, Any]]:
     """Write the worlds, run the campaign, return one summary row per run."""
     world_dir = out_dir / "worlds"
     world_dir.mkdir(parents=True, exist_ok=True)
-    design = covering_design()
+    design = design or tuple(covering_design())
     files = []
     for cond in design:
         path = world_dir / f"{cond.name}.yaml"
@@ -118,8 +135,9 @@ def totals(rows: list[dict[str, Any]]) -> list[str]:
 def main(argv: list[str] | None = None) -> None:
     """Run the sweep (``make bench``: in a temporary directory, all CPUs, one seed)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rows", type=int, default=2)
-    parser.add_argument("--length", type=float, default=10.0, help="row length, m")
+    parser.add_argument("--rows", type=int, default=None, help="rows per world (2; --long 4)")
+    parser.add_argument("--length", type=float, default=None, help="row length, m (10; --long 100)")
+    parser.add_argument("--long", action="store_true", help="the long-row set")
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here")
@@ -129,9 +147,13 @@ def main(argv: list[str] | None = None) -> None:
     keys = ["world", "algorithm", "success", "failure", "collisions", "time_s"]
     keys += ["dev_mean_m", "endrow_err_m", "excursion_m", "loops"]
 
+    n_rows = args.rows or (4 if args.long else 2)
+    length = args.length or (100.0 if args.long else 10.0)
+    design = LONG_CONDITIONS if args.long else None
+
     def go(out: Path) -> None:
         rows = run_sweep(
-            out, rows=args.rows, length_m=args.length, seeds=args.seeds, jobs=args.jobs
+            out, rows=n_rows, length_m=length, seeds=args.seeds, jobs=args.jobs, design=design
         )
         print("\n".join(table(rows, keys)))
         print("\n".join(totals(rows)))
@@ -139,7 +161,7 @@ def main(argv: list[str] | None = None) -> None:
         if args.report is not None:
             from benchmarks.robustness_report import write_report
 
-            write_report(rows, args.report, rows_per_world=args.rows, length_m=args.length)
+            write_report(rows, args.report, rows_per_world=n_rows, length_m=length)
 
     if args.out is not None:
         go(args.out)

@@ -24,6 +24,7 @@ from vinenav.behaviors import (
     WaypointsError,
     waypoints_from_document,
 )
+from vinenav.behaviors.waypoints import row_chords_m
 from vinenav.bt import Blackboard, BtContext, BtNode, Status
 from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
@@ -332,3 +333,22 @@ def test_waypoint_document_validation() -> None:
         )
     with pytest.raises(WaypointsError, match="no waypoints"):
         waypoints_from_document({"waypoints": []})
+
+
+def test_row_chords_from_the_plan_in_mission_order() -> None:
+    origin = GeodeticPoint(45.0628, 7.6616, 240.0)
+    pts = [
+        (2, "start", 0.0, 2.8),
+        (2, "end", 30.0, 42.8),
+        (1, "start", 0.0, 0.0),
+        (1, "end", 20.0, 0.0),
+    ]
+    plan = WaypointList(
+        tuple(
+            GnssWaypoint(row, kind, p.latitude_deg, p.longitude_deg)  # type: ignore[arg-type]
+            for row, kind, x, y in pts
+            for p in [enu_to_geodetic(origin, x, y)]
+        )
+    )
+    # 30-40-50; haversine against the ENU plane: millimetres over 50 m
+    assert row_chords_m(plan) == pytest.approx([50.0, 20.0], abs=0.01)

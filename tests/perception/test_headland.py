@@ -131,3 +131,14 @@ def test_wall_axes_from_lines_at_an_angle_to_the_robot() -> None:
     # a line on the wrong side is no wall
     same_side = RowLines(lines.header, lines.left, RowLine(m, 0.5 * q_left, 0.0, 5.0))
     assert wall_axes(same_side, Pose2D(0.0, 0.0, math.radians(40.0))) is None
+
+
+def test_a_short_headland_before_an_aligned_block_needs_the_near_end_length() -> None:
+    # 2.0 m between canopies (a 2.5 m headland before an aligned block): short of the
+    # 2.0 m everywhere-test once binned, long enough for the near-end 1.25 m
+    s, v = _walls(0.3, resume_m=0.3 + 2.0)
+    x, y = _in_robot(s, v, 0.0)
+    axes = WallAxes(0.0, 1.4, 1.4)
+    assert math.isinf(headland_view(x, y, axes, CFG, reach_m=REACH_M).end_m)
+    near = headland_view(x, y, axes, CFG, reach_m=REACH_M, min_free_m=CFG.near_end_min_m)
+    assert near.end_m == pytest.approx(0.5)

@@ -13,17 +13,26 @@ raw lines: on detection it writes ``inrow = false`` so the end-row subtree runs 
 the next tick. With the headland test on (``EndOfRowConfig.headland``) it also reads
 the latest ``/scan`` in the robot's frame and the walls' axes from the last average
 both of whose walls held ``min_samples`` samples (a stray line at the row's end may
-restart a window; the walls it replaced still tell where the row runs).
+restart a window; the walls it replaced still tell where the row runs). Near the
+planned row end — the robot has come within ``near_end_window_m`` of the row's chord
+from the mission's :class:`WaypointList` (the k-th row of the plan for ``row_ends`` =
+k), measured as the crow flies from the row's entry in the navigation frame
+(``local`` is set at the entry) — a shorter free stretch is a headland: a 2.5 m
+headland before an aligned block leaves 2.0 m of free ground, which two missing
+plants in a row also leave, so only there is the shorter test trusted.
 """
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
 
 from vinenav.behaviors.goals import travel_sign
+from vinenav.behaviors.waypoints import WaypointList, row_chords_m
 from vinenav.bt.context import BtContext
+from vinenav.bt.errors import PortError
 from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
@@ -48,6 +57,7 @@ class RowLinesNodeAction(BtNode):
         reset_after_gap_s (in, float, default 0.5): a pause in the raw lines longer
             than this restarts the filter (a new row).
         scan_topic (in, str, default ``/scan``): the LaserScan of the headland test.
+        row_ends (in, int, default ``{row_ends}``): row ends so far (which planned row).
         inrow (out, bool, default ``{inrow}``): written ``false`` at the end of the row.
 
     Returns SUCCESS when both averaged lines exist, RUNNING while waiting for them.
@@ -64,6 +74,7 @@ class RowLinesNodeAction(BtNode):
         input_port("reset_after_gap_s", float, default=0.5, description="s, pause that restarts"),
         input_port("robot_frame", str, default="base_link", description="robot frame"),
         input_port("scan_topic", str, default="/scan", description="LaserScan (headland test)"),
+        input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
         output_port("inrow", bool, default="{inrow}", description="navigation mode key"),
     )
 
@@ -75,6 +86,8 @@ class RowLinesNodeAction(BtNode):
         self._end = EndOfRowDetector(cfg.end_of_row)
         self._min_samples = cfg.end_of_row.min_samples
         self._good: RowLines | None = None
+        plan = context.get(WaypointList)
+        self._chords_m = row_chords_m(plan) if plan is not None else []
         self._frame = str(self.get_input("frame_id"))
         self._robot_frame = str(self.get_input("robot_frame"))
         self._gap_s = float(self.get_input("reset_after_gap_s"))
@@ -156,4 +169,19 @@ class RowLinesNodeAction(BtNode):
         ranges = scan.ranges[valid]
         xy = transform_xy(base_laser, ranges * np.cos(angles), ranges * np.sin(angles))
         cfg = self._end.config
-        return headland_view(xy[0], xy[1], axes, cfg.headland_test, reach_m=cfg.x_end_threshold_m)
+        hl = cfg.headland_test
+        free_m = hl.near_end_min_m if self._near_planned_end(robot) else hl.headland_min_m
+        return headland_view(
+            xy[0], xy[1], axes, hl, reach_m=cfg.x_end_threshold_m, min_free_m=free_m
+        )
+
+    def _near_planned_end(self, robot: Pose2D) -> bool:
+        """True within ``near_end_window_m`` of the planned row's chord (False without a plan)."""
+        try:
+            k = int(self.get_input("row_ends"))
+        except PortError:  # a tree without the down counter's key: no plan position
+            return False
+        if not 0 <= k < len(self._chords_m):
+            return False
+        window = self._end.config.headland_test.near_end_window_m
+        return math.hypot(robot.x_m, robot.y_m) >= self._chords_m[k] - window

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vinenav.core.errors import VinenavError
-from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
+from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu, haversine_m
 from vinenav.io.config import ConfigError, load_yaml
 
 WaypointKind = Literal["start", "end"]
@@ -153,3 +153,22 @@ def first_turn_side(waypoints: WaypointList) -> TurnSide:
     if not following:
         return "left"
     return "left" if offsets[following[0]] > 0.0 else "right"
+
+
+def row_chords_m(waypoints: WaypointList) -> list[float]:
+    """Straight-line length (m) of each planned row, start to end, in mission order.
+
+    A curved row is longer than its chord; the chord is what a robot that entered
+    the row has at most covered, as the crow flies, when it reaches the end.
+    """
+    starts: dict[int, GnssWaypoint] = {}
+    out: list[float] = []
+    for w in waypoints.waypoints:
+        if w.kind == "start":
+            starts[w.row] = w
+        elif w.row in starts:
+            s = starts.pop(w.row)
+            out.append(
+                haversine_m(s.latitude_deg, s.longitude_deg, w.latitude_deg, w.longitude_deg)
+            )
+    return out

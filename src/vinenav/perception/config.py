@@ -105,6 +105,20 @@ class HeadlandConfig(ConfigModel):
         description="m, free ground along the row, on both sides across two walls, that is "
         "a headland (shorter than the shortest headland; longer than a gap of missing plants)",
     )
+    near_end_min_m: float = Field(
+        1.25,
+        gt=0.0,
+        le=50.0,
+        description="m, the free ground that is a headland near the plan's row end (a "
+        "2.5 m headland before an aligned block leaves 2.0 m between canopies)",
+    )
+    near_end_window_m: float = Field(
+        3.0,
+        ge=0.0,
+        le=100.0,
+        description="m, near the end: the robot has come this close to the planned row's "
+        "length (its chord, from the waypoints) since the row's entry",
+    )
     bin_m: float = Field(0.25, gt=0.0, le=5.0, description="m, along-row bin of the side bands")
     min_bin_points: int = Field(
         2, ge=1, le=1000, description="returns that make a bin occupied (one is noise)"

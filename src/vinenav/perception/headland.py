@@ -16,7 +16,9 @@ scan itself, in the row's own axes at the robot::
 Each side's band runs across the robot's own wall and the wall beyond it (one row
 spacing, measured as d0 + d1). Along the row it is cut in bins; a bin is occupied
 when it holds ``min_bin_points`` returns. A side's wall end ``e`` is the start of the
-first run of free bins at least ``headland_min_m`` long. Free ground on both sides,
+first run of free bins at least ``headland_min_m`` long (``near_end_min_m`` once the
+robot is near the plan's row end: see :class:`~vinenav.perception.config.HeadlandConfig`).
+Free ground on both sides,
 across two walls each, is what a headland is: a gap of missing plants in one wall
 still shows the wall behind it, and whatever stands beyond the free stretch (a
 neighbouring block) does not matter. The band is ±``band_margin_m`` wider than the
@@ -112,20 +114,28 @@ def _first_free_run_m(
 
 
 def headland_view(
-    x_m: FloatArray, y_m: FloatArray, axes: WallAxes, cfg: HeadlandConfig, *, reach_m: float
+    x_m: FloatArray,
+    y_m: FloatArray,
+    axes: WallAxes,
+    cfg: HeadlandConfig,
+    *,
+    reach_m: float,
+    min_free_m: float | None = None,
 ) -> HeadlandView:
     """Each side's wall end from scan points (``x_m``, ``y_m`` in the robot's frame).
 
-    Bins run from ``cfg.behind_m`` behind the robot to ``reach_m`` + ``headland_min_m``
-    ahead: an end farther than ``reach_m`` is reported as inf (not yet in view).
+    Bins run from ``cfg.behind_m`` behind the robot to ``reach_m`` + the free length
+    ahead: an end farther than ``reach_m`` is reported as inf (not yet in view). The
+    free length is ``min_free_m``, default ``cfg.headland_min_m``.
     """
+    free_m = cfg.headland_min_m if min_free_m is None else min_free_m
     c, s = math.cos(axes.heading_rad), math.sin(axes.heading_rad)
     along = x_m * c + y_m * s
     across = -x_m * s + y_m * c
     bin_m = cfg.bin_m
     s_lo = -cfg.behind_m
-    n_bins = math.ceil((reach_m + cfg.headland_min_m - s_lo) / bin_m)
-    run_bins = math.ceil(cfg.headland_min_m / bin_m - 1e-9)
+    n_bins = math.ceil((reach_m + free_m - s_lo) / bin_m)
+    run_bins = math.ceil(free_m / bin_m - 1e-9)
     idx = np.floor((along - s_lo) / bin_m).astype(np.int64)
     in_reach = (idx >= 0) & (idx < n_bins)
     beyond = axes.spacing_m + cfg.band_margin_m

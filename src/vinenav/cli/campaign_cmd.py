@@ -128,5 +128,5 @@ def _run(args: argparse.Namespace) -> int:
         f"{result.total} runs: {result.skipped} already finished, {result.done} run now, "
         f"{result.failed} failed; wall time {wall:.1f} s"
     )
-    print(f"wrote {files.summary}, {files.report} and {len(files.figures)} figures")
+    print(f"wrote {files.summary}, {files.runs}, {files.report} and {len(files.figures)} figures")
     return 0 if result.failed == 0 else 1

@@ -52,7 +52,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.from_bag is not None:
         return _from_bag(Path(args.from_bag), worlds, args.out)
     files = build_report(Path(args.dir), worlds=worlds)
-    print(f"wrote {files.summary}, {files.report} and {len(files.figures)} figures")
+    print(f"wrote {files.summary}, {files.runs}, {files.report} and {len(files.figures)} figures")
     return 0
 
 

@@ -2,7 +2,8 @@
 
 :func:`build_report` reads every finished run under a campaign directory, writes
 ``summary.json`` (:mod:`~vinenav.evaluation.summary`), the figures
-(:mod:`~vinenav.evaluation.figures`) under ``figures/``, and ``report.md``: the
+(:mod:`~vinenav.evaluation.figures`) under ``figures/``, ``runs.parquet`` (one row
+per run, :mod:`~vinenav.evaluation.runs_table`), and ``report.md``: the
 thesis' result tables (§4.4) per world × algorithm × scenario, side by side with
 the numbers the thesis published, with the figures embedded. Everything is
 regenerated from the run directories alone, so ``vinenav report DIR`` after a
@@ -28,6 +29,7 @@ from vinenav.evaluation.figures import (
     save_figure,
     write_group_figures,
 )
+from vinenav.evaluation.runs_table import campaign_runs_table
 from vinenav.evaluation.summary import RunEntry, load_runs, summarize
 from vinenav.evaluation.thesis_comparison import (
     THESIS_PUBLISHED,
@@ -53,6 +55,8 @@ class ReportFiles:
     summary: Path
     report: Path
     figures: tuple[Path, ...]
+    runs: Path
+    """``runs.parquet``: one row per run (:mod:`~vinenav.evaluation.runs_table`)."""
 
 
 def resolve_world(campaign_dir: Path, name: str, overrides: Mapping[str, World]) -> World | None:
@@ -78,6 +82,7 @@ def build_report(
     entries = load_runs(root)
     summary = summarize(entries)
     summary_path = atomic_write_json(root / SUMMARY_FILE, summary)
+    runs_path = campaign_runs_table(root, entries)
     overrides = {w.name: w for w in worlds}
     fig_dir = root / FIGURES_DIR
     written: list[Path] = []
@@ -104,7 +109,7 @@ def build_report(
         written.append(comparisons[name])
     text = render_markdown(summary, entries, group_figs, comparisons, root, title=title)
     report_path = atomic_write_text(root / REPORT_FILE, text)
-    return ReportFiles(summary_path, report_path, tuple(written))
+    return ReportFiles(summary_path, report_path, tuple(written), runs_path)
 
 
 # ---------------------------------------------------------------------- markdown

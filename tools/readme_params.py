@@ -40,6 +40,11 @@ SECTIONS: tuple[tuple[str, str, str], ...] = (
         "vinenav.mission.config:MissionConfig",
         "rates, budget, row tuning, gnss_degraded, §4.2.2",
     ),
+    (
+        "Field trial",
+        "vinenav.evaluation.trial_config:TrialConfig",
+        "vinenav trial: run budget, condition bins, MDBI interval",
+    ),
     ("Live view", "vinenav.live.config:LiveConfig", "run --live, replay --live"),
     (
         "DDS bridge",

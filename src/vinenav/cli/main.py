@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "run_cmd",
     "goto_cmd",
     "campaign_cmd",
+    "trial_cmd",
     "report_cmd",
     "world_cmd",
     "tree_cmd",

@@ -1,0 +1,93 @@
+"""The trial's engine seam: runs handed out one at a time, on the local process pool.
+
+A campaign knows its runs up front (:func:`~vinenav.evaluation.campaign_pool.run_pool`);
+a trial does not: whether run ``i + 1`` is needed depends on the distance the
+runs before it drove. :func:`stream_runs` asks a :class:`RunSource` for the next
+run whenever a worker is free, hands every outcome back, and stops when the
+source says it needs nothing more (runs still in flight are then abandoned:
+their directories hold no ``metrics.json`` and are never counted).
+
+This is the one function an engine has to provide for a trial; the local one
+runs on the campaign pool's worker processes (which exit with their parent,
+:mod:`~vinenav.evaluation.campaign_pool`). A worker that dies breaks the pool:
+the runs it held are rerun one by one through :func:`run_pool` (a run that kills
+its process again becomes the failed row ``worker_crashed``) and a new pool
+takes over.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Protocol
+
+from vinenav.evaluation.campaign_pool import _exit_with_parent, _terminate_workers, run_pool
+from vinenav.evaluation.campaign_runs import RunFunction, RunOutcome, RunSpec, execute_run
+
+SpecSink = Callable[[RunSpec, RunOutcome], None]
+
+
+class RunSource(Protocol):
+    """What :func:`stream_runs` asks for work."""
+
+    def next_spec(self) -> RunSpec | None:
+        """The next run to start, or None when none is needed until a run finishes."""
+
+    def finished(self) -> bool:
+        """True when no run in flight or to come is needed any more."""
+
+
+def stream_runs(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink) -> None:
+    """Run what ``source`` hands out in ``jobs`` worker processes until it is finished."""
+    while not source.finished():
+        broken = _one_pool(run_fn, source, jobs, add)
+        if not broken:
+            return
+        for spec in broken:
+            run_pool(run_fn, [spec], 1, _bound(add, spec))
+
+
+def _bound(add: SpecSink, spec: RunSpec) -> Callable[[RunOutcome], None]:
+    def sink(outcome: RunOutcome) -> None:
+        add(spec, outcome)
+
+    return sink
+
+
+def _one_pool(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink) -> list[RunSpec]:
+    """Stream runs through one pool; returns the runs a dead worker took down with it."""
+    pool = ProcessPoolExecutor(
+        max_workers=jobs, initializer=_exit_with_parent, initargs=(os.getpid(),)
+    )
+    futures: dict[Future[RunOutcome], RunSpec] = {}
+    broken: list[RunSpec] = []
+    try:
+        while not source.finished():
+            while len(futures) < jobs and not broken:
+                spec = source.next_spec()
+                if spec is None:
+                    break
+                futures[pool.submit(execute_run, run_fn, spec)] = spec
+            if not futures:
+                break
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in sorted(done, key=lambda f: futures[f].run_dir):
+                spec = futures.pop(fut)
+                try:
+                    outcome = fut.result()
+                except BrokenProcessPool:
+                    broken.append(spec)
+                    continue
+                add(spec, outcome)
+            if broken and not futures:
+                break
+    except BaseException:
+        _terminate_workers(pool)
+        raise
+    if futures:  # the source needs none of them: abandon the runs still in flight
+        _terminate_workers(pool)
+    else:
+        pool.shutdown(wait=True)
+    return sorted(broken, key=lambda s: s.run_dir)

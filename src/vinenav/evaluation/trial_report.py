@@ -1,0 +1,242 @@
+"""A trial's files from its run directories: summary.json, runs.parquet, report.md, figures.
+
+:func:`build_trial_report` reads the counted runs of a trial directory
+(:func:`~vinenav.evaluation.trial.counted_runs`) and writes
+
+- ``summary.json`` (:mod:`~vinenav.evaluation.trial_summary`);
+- ``runs.parquet``: the counted runs, one row each (:mod:`~vinenav.evaluation.runs_table`,
+  with the trial's ``profile`` and ``index``);
+- ``figures/failure_map.png``: every run at its world's heading × curvature, one
+  panel per algorithm, failures coloured by reason (where the trees fail);
+- ``report.md``: the table per algorithm, the table per condition, the map, every
+  intervention (reason, place, figure), and the worst runs with their trajectories.
+
+Everything is regenerated from the directories alone, so a resumed trial writes
+the same files as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from vinenav.evaluation.atomic import atomic_write_json, atomic_write_text
+from vinenav.evaluation.campaign_runs import read_complete_metrics
+from vinenav.evaluation.figures import algorithm_label, save_figure
+from vinenav.evaluation.runs_table import RUNS_FILE, run_row, write_runs_table
+from vinenav.evaluation.trial import counted_runs, read_manifest, run_dir, world_of
+from vinenav.evaluation.trial import spec_from_manifest as _spec
+from vinenav.evaluation.trial_config import TrialConfig
+from vinenav.evaluation.trial_summary import TrialRun, failure_place, summarize_trial
+
+SUMMARY_FILE = "summary.json"
+REPORT_FILE = "report.md"
+MAP_FILE = "figures/failure_map.png"
+_REASON_COLOURS = {
+    "collision": "#d62728",
+    "left_field": "#ff7f0e",
+    "wrong_row": "#9467bd",
+    "timeout": "#1f77b4",
+    "error": "#8c564b",
+    "incomplete_coverage": "#e377c2",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class TrialFiles:
+    """What :func:`build_trial_report` wrote, and the numbers a command prints."""
+
+    summary: Path
+    runs: Path
+    report: Path
+    figure: Path
+    data: Mapping[str, Any]
+
+
+def load_counted(root: Path) -> list[TrialRun]:
+    """The counted runs of a trial directory, in algorithm then sequence order."""
+    spec = _spec(root, read_manifest(root))
+    out = []
+    for algorithm, indices in counted_runs(root).items():
+        for index in indices:
+            world = world_of(spec, index)
+            path = run_dir(root, world.name, algorithm)
+            metrics = read_complete_metrics(path) or {}
+            out.append(TrialRun(index, algorithm, world, metrics, path))
+    return out
+
+
+def worst_runs(runs: Sequence[TrialRun], n: int) -> list[TrialRun]:
+    """Failed runs first (least of the mission done first), then by max centre deviation."""
+
+    def key(r: TrialRun) -> tuple[bool, float, float, int, str]:
+        target = r.metrics.get("rows_target") or 1
+        done = float(r.metrics.get("rows_completed") or 0) / float(target)
+        dev = (r.metrics.get("center_deviation_m") or {}).get("max") or 0.0
+        return (r.success, done, -float(dev), r.index, r.algorithm)
+
+    return sorted(runs, key=key)[:n]
+
+
+def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
+    """Every run at (heading, curvature), failures coloured by reason; one panel each."""
+    fig = Figure(figsize=(4.2 * max(1, len(algorithms)), 3.8), dpi=110)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, max(1, len(algorithms)), squeeze=False)[0]
+    for ax, algorithm in zip(axes, algorithms, strict=False):
+        mine = [r for r in runs if r.algorithm == algorithm]
+        ok = [r for r in mine if r.success]
+        ax.scatter(
+            [r.world.vineyard.heading_deg for r in ok],
+            [r.world.vineyard.curvature_1pm for r in ok],
+            s=14,
+            c="#bbbbbb",
+            label=f"success ({len(ok)})",
+        )
+        reasons = sorted({str(r.metrics.get("failure_reason")) for r in mine if not r.success})
+        for reason in reasons:
+            bad = [r for r in mine if not r.success and r.metrics.get("failure_reason") == reason]
+            ax.scatter(
+                [r.world.vineyard.heading_deg for r in bad],
+                [r.world.vineyard.curvature_1pm for r in bad],
+                s=34,
+                marker="X",
+                c=_REASON_COLOURS.get(reason, "#000000"),
+                label=f"{reason} ({len(bad)})",
+            )
+        ax.set_title(algorithm_label(algorithm), fontsize=9)
+        ax.set_xlim(0.0, 360.0)
+        ax.set_xticks([0, 90, 180, 270, 360])
+        ax.set_xlabel("row heading (deg)")
+        ax.set_ylabel("curvature (1/m)")
+        ax.axhline(0.0, color="#dddddd", lw=0.8, zorder=0)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Where the runs fail: heading × curvature of each world", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _fmt(value: Any, digits: int = 2) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def _mdbi(block: Mapping[str, Any]) -> str:
+    m = block["mdbi_m"]
+    est = "> " + _fmt(block["km_autonomous"] * 1000.0, 0) if m["estimate"] is None else None
+    high = "∞" if m["ci_high"] is None else _fmt(m["ci_high"], 0)
+    return f"{est or _fmt(m['estimate'], 0)} [{_fmt(m['ci_low'], 0)}, {high}]"
+
+
+def _reasons(block: Mapping[str, Any]) -> str:
+    by = block["interventions"]["by_reason"]
+    return ", ".join(f"{k} {v}" for k, v in by.items()) or "–"
+
+
+def render_markdown(summary: Mapping[str, Any], worst: Sequence[TrialRun], root: Path) -> str:
+    """The text of ``report.md``."""
+    s = summary
+    limits = ""
+    if s["max_rows"] is not None or s["max_row_length_m"] is not None:
+        limits = f" (worlds limited to {s['max_rows']} rows, {s['max_row_length_m']} m rows)"
+    lines = [
+        f"# Field trial: profile `{s['profile']}`, seed {s['seed']}",
+        "",
+        f"Each algorithm drove at least {s['km_target']:g} km in worlds drawn by"
+        f" `vinenav world generate --profile {s['profile']}` from seed {s['seed']} on{limits},"
+        f" scenario `{s['scenario']}`. Every failed run is one intervention. MDBI is the mean"
+        " distance between interventions in metres, with its 95 % exact Poisson (Garwood)"
+        " interval; with no intervention it is at least the distance driven.",
+        "",
+        "| algorithm | runs | km | success | interventions | MDBI (m) [95 %] | by reason |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for a in s["algorithms"]:
+        lines.append(
+            f"| {algorithm_label(a['algorithm'])} | {a['runs']} | {_fmt(a['km_autonomous'], 3)}"
+            f" | {_fmt(100.0 * (a['success_rate'] or 0.0), 0)} % | {a['interventions']['total']}"
+            f" | {_mdbi(a)} | {_reasons(a)} |"
+        )
+    lines += ["", "## By condition", ""]
+    lines.append(
+        "| algorithm | heading | curvature | faults | runs | km | interventions | MDBI (m) |"
+    )
+    lines.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for a in s["algorithms"]:
+        for c in a["by_condition"]:
+            lines.append(
+                f"| {a['algorithm']} | {c['heading_bin']} | {c['curvature_bin']} | {c['faults']}"
+                f" | {c['runs']} | {_fmt(c['km_autonomous'], 3)} | {c['interventions']['total']}"
+                f" | {_mdbi(c)} |"
+            )
+    lines += ["", "## Where failures happen", "", f"![failure map]({MAP_FILE})", ""]
+    lines += ["## Interventions", ""]
+    lines.append("| algorithm | run | world | reason | place (x, y m; t s) | rows | figure |")
+    lines.append("| --- | --- | --- | --- | --- | --- | --- |")
+    for a in s["algorithms"]:
+        for i in a["intervention_list"]:
+            p = i["place"]
+            place = "–" if p is None else f"{_fmt(p['x_m'], 1)}, {_fmt(p['y_m'], 1)}; "
+            place += "" if p is None else _fmt(p["t_s"], 1)
+            fig = f"[png]({i['figure']})" if i["figure"] else "–"
+            lines.append(
+                f"| {a['algorithm']} | {i['index']} | {i['world']} | {i['reason']} | {place}"
+                f" | {i['rows_completed']}/{i['rows_target']} | {fig} |"
+            )
+    if not any(a["intervention_list"] for a in s["algorithms"]):
+        lines.append("| – | – | – | none | – | – | – |")
+    lines += ["", f"## The {len(worst)} worst runs", ""]
+    for r in worst:
+        m = r.metrics
+        dev = (m.get("center_deviation_m") or {}).get("max")
+        v = r.world.vineyard
+        at = failure_place(r)
+        where = "" if at is None else f" at ({_fmt(at['x_m'], 1)}, {_fmt(at['y_m'], 1)})"
+        lines += [
+            f"### {r.algorithm}, run {r.index} ({r.world.name}):"
+            f" {'success' if r.success else m.get('failure_reason')}{where}",
+            "",
+            f"{v.rows} rows × {v.row_length_m} m, {v.row_spacing_m} m apart, heading"
+            f" {v.heading_deg}°, curvature {v.curvature_1pm} 1/m, headland {v.headland_m} m,"
+            f" missing plants {v.missing_plant_prob}, density {v.canopy_density},"
+            f" {len(r.world.neighbours)} neighbours, {len(r.world.obstacles)} obstacles;"
+            f" rows {m.get('rows_completed')}/{m.get('rows_target')}, {_fmt(r.km, 3)} km,"
+            f" max centre deviation {_fmt(dev)} m.",
+            "",
+        ]
+        png = r.run_dir / "trajectory.png"
+        if png.is_file():
+            lines += [f"![{r.algorithm} run {r.index}]({png.relative_to(root).as_posix()})", ""]
+    return "\n".join(lines)
+
+
+def build_trial_report(root: Path, *, config: TrialConfig | None = None) -> TrialFiles:
+    """Regenerate a trial directory's summary, table, figure and report."""
+    cfg = config or TrialConfig()
+    manifest = read_manifest(root)
+    runs = load_counted(root)
+    summary = summarize_trial(runs, manifest, root, cfg)
+    summary_path = atomic_write_json(root / SUMMARY_FILE, summary)
+    rows = [
+        run_row(
+            r.metrics,
+            r.world,
+            r.run_dir.relative_to(root).as_posix(),
+            profile=str(manifest["profile"]),
+            index=r.index,
+        )
+        for r in runs
+    ]
+    runs_path = write_runs_table(root / RUNS_FILE, rows)
+    figure = save_figure(failure_map(runs, list(manifest["algorithms"])), root / MAP_FILE)
+    worst = worst_runs(runs, cfg.worst_runs)
+    report = atomic_write_text(root / REPORT_FILE, render_markdown(summary, worst, root) + "\n")
+    return TrialFiles(summary_path, runs_path, report, figure, summary)

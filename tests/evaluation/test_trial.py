@@ -125,6 +125,18 @@ def test_a_resumed_trial_loses_no_run_and_a_longer_one_goes_on(tmp_path: Path) -
         assert len(after[algorithm]) > len(indices)
 
 
+def test_a_run_that_kills_its_worker_is_one_intervention(tmp_path: Path) -> None:
+    # crashing_run kills its process at seed 1 (world 1 of a seed-0 trial) every time
+    spec = _spec(tmp_path / "t", seed=0, km=0.15, run_fn=campaign_fns.crashing_run)
+    run_trial(spec)
+    data = build_trial_report(spec.out_dir).data
+    for block in data["algorithms"]:
+        assert block["runs"] >= 2
+        assert block["interventions"]["by_reason"].get("worker_crashed") == 1
+        crashed = [i for i in block["intervention_list"] if i["reason"] == "worker_crashed"]
+        assert [i["index"] for i in crashed] == [1]
+
+
 def test_progress_bar_shows_km_interventions_and_eta(tmp_path: Path) -> None:
     from rich.console import Console
 

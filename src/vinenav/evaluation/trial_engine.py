@@ -1,18 +1,18 @@
 """The trial's engine seam: runs handed out one at a time, on the local process pool.
 
-A campaign knows its runs up front (:func:`~vinenav.evaluation.campaign_pool.run_pool`);
-a trial does not: whether run ``i + 1`` is needed depends on the distance the
-runs before it drove. :func:`stream_runs` asks a :class:`RunSource` for the next
-run whenever a worker is free, hands every outcome back, and stops when the
-source says it needs nothing more (runs still in flight are then abandoned:
-their directories hold no ``metrics.json`` and are never counted).
+A campaign knows its runs up front; a trial does not: whether run ``i + 1`` is
+needed depends on the distance the runs before it drove. :func:`stream_runs` asks
+a :class:`RunSource` for the next run whenever a worker is free, hands every
+outcome back, and stops when the source says it needs nothing more (runs still
+in flight are then abandoned: their directories hold no ``metrics.json`` and are
+never counted).
 
 This is the one function an engine has to provide for a trial; the local one
-runs on the campaign pool's worker processes (which exit with their parent,
-:mod:`~vinenav.evaluation.campaign_pool`). A worker that dies breaks the pool:
-the runs it held are rerun one by one through :func:`run_pool` (a run that kills
-its process again becomes the failed row ``worker_crashed``) and a new pool
-takes over.
+runs on the campaign pool's worker processes, which exit with their parent
+(:mod:`~vinenav.evaluation.campaign_pool`). A worker that dies breaks the pool:
+the runs it held are rerun one by one, each in a process of its own (a run that
+kills its process again becomes the failed row ``worker_crashed``, as in a
+campaign), and a new pool takes over.
 """
 
 from __future__ import annotations
@@ -21,10 +21,19 @@ import os
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Protocol
 
-from vinenav.evaluation.campaign_pool import _exit_with_parent, _terminate_workers, run_pool
-from vinenav.evaluation.campaign_runs import RunFunction, RunOutcome, RunSpec, execute_run
+from vinenav.evaluation.atomic import atomic_write_json
+from vinenav.evaluation.campaign_pool import _exit_with_parent, _terminate_workers
+from vinenav.evaluation.campaign_runs import (
+    RunFunction,
+    RunOutcome,
+    RunSpec,
+    execute_run,
+    failed_row,
+)
+from vinenav.evaluation.summary import METRICS_FILE
 
 SpecSink = Callable[[RunSpec, RunOutcome], None]
 
@@ -46,21 +55,36 @@ def stream_runs(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink
         if not broken:
             return
         for spec in broken:
-            run_pool(run_fn, [spec], 1, _bound(add, spec))
+            add(spec, _alone(run_fn, spec))
 
 
-def _bound(add: SpecSink, spec: RunSpec) -> Callable[[RunOutcome], None]:
-    def sink(outcome: RunOutcome) -> None:
-        add(spec, outcome)
+def _new_pool(jobs: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=jobs, initializer=_exit_with_parent, initargs=(os.getpid(),)
+    )
 
-    return sink
+
+def _alone(run_fn: RunFunction, spec: RunSpec) -> RunOutcome:
+    """Rerun a run a dead worker took down, in a process of its own."""
+    pool = _new_pool(1)
+    try:
+        outcome = pool.submit(execute_run, run_fn, spec).result()
+    except BrokenProcessPool:
+        message = "the worker process died during this run (crash or killed)"
+        atomic_write_json(
+            Path(spec.run_dir) / METRICS_FILE, failed_row(spec, "worker_crashed", message)
+        )
+        outcome = RunOutcome(spec.label, False, "worker_crashed", message)
+    except BaseException:
+        _terminate_workers(pool)
+        raise
+    pool.shutdown(wait=True)
+    return outcome
 
 
 def _one_pool(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink) -> list[RunSpec]:
     """Stream runs through one pool; returns the runs a dead worker took down with it."""
-    pool = ProcessPoolExecutor(
-        max_workers=jobs, initializer=_exit_with_parent, initargs=(os.getpid(),)
-    )
+    pool = _new_pool(jobs)
     futures: dict[Future[RunOutcome], RunSpec] = {}
     broken: list[RunSpec] = []
     try:

@@ -88,6 +88,7 @@ def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
     fig = Figure(figsize=(4.2 * max(1, len(algorithms)), 3.8), dpi=110)
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, max(1, len(algorithms)), squeeze=False)[0]
+    kappa = max([abs(r.world.vineyard.curvature_1pm) for r in runs] + [0.005])
     for ax, algorithm in zip(axes, algorithms, strict=False):
         mine = [r for r in runs if r.algorithm == algorithm]
         ok = [r for r in mine if r.success]
@@ -114,6 +115,7 @@ def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
         ax.set_xticks([0, 90, 180, 270, 360])
         ax.set_xlabel("row heading (deg)")
         ax.set_ylabel("curvature (1/m)")
+        ax.set_ylim(-1.15 * kappa, 1.15 * kappa)
         ax.axhline(0.0, color="#dddddd", lw=0.8, zorder=0)
         ax.legend(fontsize=7, loc="upper right")
     fig.suptitle("Where the runs fail: heading × curvature of each world", fontsize=10)

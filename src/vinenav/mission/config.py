@@ -157,6 +157,11 @@ class MissionConfig(ConfigModel):
         description="m, 0–10, clustering keeps the points this near the averaged walls "
         "(canopy 0.5 m deep, a curved wall's bend from its chord); 0 = the thesis' boxes alone",
     )
+    side_split_fallback: bool = Field(
+        True,
+        description="clustering: when EM splits one wall in two (a wall with missing plants "
+        "beside a full one), each side of the robot is its wall; off = the thesis' EM alone",
+    )
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",

@@ -156,7 +156,13 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
             "headland": mc.headland_end_of_row,
         }
     )
-    return default.model_copy(update={"end_of_row": end, "wall_gate_m": mc.wall_gate_m})
+    return default.model_copy(
+        update={
+            "end_of_row": end,
+            "wall_gate_m": mc.wall_gate_m,
+            "side_split_fallback": mc.side_split_fallback,
+        }
+    )
 
 
 def mission_waypoints(world: World, rows: int) -> WaypointList:

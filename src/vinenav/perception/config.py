@@ -191,6 +191,11 @@ class PerceptionConfig(ConfigModel):
         default_factory=EndOfRowConfig, description="end-of-row detection"
     )
     warm_start: bool = Field(True, description="start EM from the previous scan's mixture")
+    side_split_fallback: bool = Field(
+        False,
+        description="when EM puts both clusters on one side of the robot, take each side's "
+        "points as its wall (a sparse wall beside a dense one)",
+    )
     wall_gate_m: float = Field(
         0.0,
         ge=0.0,

@@ -14,7 +14,10 @@ EM starts from the previous scan's mixture (warm start); a split is valid only w
 each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and
 the two sides differ (two walls, one on each side). An invalid warm result is retried
 from the split by side of the robot, then from EM's own cold start; if none is valid
-the scan gives no lines (which §3.4.4 reads as a deviation near a row end).
+the scan gives no lines (which §3.4.4 reads as a deviation near a row end) — or, with
+``side_split_fallback``, when EM only split one dense wall in two (a wall with missing
+plants beside a full one), the split by side itself, as long as each side holds
+``em.min_points``.
 
 ``RowLineDetector.detect`` is what ``ClusteringNodeAction`` calls on each scan; the
 EMA (:class:`RowLinesFilter`) and the end-of-row test (:class:`EndOfRowDetector`) are
@@ -123,8 +126,11 @@ class RowLineDetector:
         result = self._cluster(x, y, left)
         self.last_em = result
         if isinstance(result, CannotSeparate):
-            return RowLines(header, None, None)
-        in_1 = result.labels == 1
+            if not self._side_split_usable(result, left):
+                return RowLines(header, None, None)
+            in_1 = left
+        else:
+            in_1 = result.labels == 1
         lines: list[RowLine] = []
         for members in (~in_1, in_1):
             line = fit_line_xy(nav.compress(members, axis=1))
@@ -132,6 +138,17 @@ class RowLineDetector:
                 lines.append(line)
         left_line, right_line = assign_sides(lines, robot_pose_in_nav)
         return RowLines(header, left_line, right_line)
+
+    def _side_split_usable(self, failure: CannotSeparate, left: BoolArray) -> bool:
+        """With ``side_split_fallback``: EM put both clusters on one side, each side holds
+        ``em.min_points``: the sides themselves are the walls (the EMA gates check them)."""
+        if (
+            not self.config.side_split_fallback
+            or failure.reason is not SeparationFailure.MIXED_SIDES
+        ):
+            return False
+        n_left = int(np.count_nonzero(left))
+        return min(n_left, len(left) - n_left) >= self.config.em.min_points
 
     def _cluster(self, x: FloatArray, y: FloatArray, left: BoolArray) -> EmResult | CannotSeparate:
         """EM from the warm start, else the side split, else cold; first valid split wins.

@@ -158,12 +158,36 @@ def test_untrusted_fix_hands_the_row_end_to_lidar() -> None:
 
 
 def test_a_fix_far_off_the_row_line_does_not_end_the_row() -> None:
+    # An RTK-class fix 1.5 m beside the row all along (a bias, or the next row's): it
+    # moves as the robot does, so it is trusted, but at the end it is off the row line.
     w = _World()
+    w.fix_offset_y_m = 1.5
     w.settle_and_drive()
-    # An RTK-class fix 1.5 m beside the row (a bias, or the next row's) at the end.
-    w.robot, w.fix_offset_y_m = Pose2D(19.95, 0.0, 0.0), 1.5
+    w.robot = Pose2D(19.95, 0.0, 0.0)
     w.tick()
     assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (False, True)
+    w = _World()
     w.fix_offset_y_m = 0.8  # within max_lateral_m = 1 m: the row ends
+    w.settle_and_drive()
+    w.robot = Pose2D(19.95, 0.0, 0.0)
     w.tick()
     assert w.bb.get("inrow") is False
+
+
+def test_a_jump_the_motion_does_not_explain_is_not_trusted() -> None:
+    # Multipath (docs/faults.md): the RTK-class fix jumps 1.5 m sideways while the
+    # robot is mid-row. It is not where the robot's motion puts it, so LiDAR's test
+    # takes the row end over; once the jump is gone, GNSS again.
+    w = _World()
+    w.settle_and_drive()
+    # tick  robot x  offset  lidar_end  inrow
+    table = [
+        (10.0, 0.0, False, True),
+        (10.1, 1.5, True, True),  # the jump: not trusted, and the row does not end
+        (10.2, 1.5, True, True),
+        (10.3, 0.0, False, True),  # back where the motion says: trusted
+    ]
+    for i, (x, offset, lidar_end, inrow) in enumerate(table, start=1):
+        w.robot, w.fix_offset_y_m = Pose2D(x, 0.0, 0.0), offset
+        w.tick()
+        assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (lidar_end, inrow), f"row {i}"

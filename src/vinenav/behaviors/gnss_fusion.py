@@ -5,8 +5,10 @@ modularity: GNSS end-of-row detection where conditions are favourable, the LiDAR
 detection (§3.4.4) elsewhere. Two nodes make that switch in ``main_hybrid.xml``:
 
 - ``GnssFixTrustworthyCondition``: the latest ``/gps/fix`` has a position (status ≥
-  FIX), a horizontal σ below ``max_sigma_m`` and is fresh
-  (:func:`vinenav.localization.gnss.is_trustworthy`).
+  FIX), a horizontal σ below ``max_sigma_m``, is fresh
+  (:func:`vinenav.localization.gnss.is_trustworthy`), and lies where the robot's
+  dead reckoning says it should (:class:`vinenav.localization.fix_guard.FixGuard`:
+  a multipath jump with a good covariance is not trusted, docs/faults.md).
 - ``GnssEndOfRowAction``: the end of the current row from the fix (eq. 3.5–3.8's
   waypoints), as an along-row test rather than GPSChecker's radius: the row ends
   when the fix is within ``threshold_m`` of the row's ``end`` waypoint *along the
@@ -25,7 +27,9 @@ from vinenav.bt.node import BtNode, NodeKind, Status
 from vinenav.bt.ports import Port, inout_port, input_port
 from vinenav.core.bus import Bus
 from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
-from vinenav.core.messages import NavSatFix
+from vinenav.core.messages import Imu, NavSatFix
+from vinenav.core.tf import TfBuffer
+from vinenav.localization.fix_guard import FixGuard, dead_reckoning
 from vinenav.localization.gnss import has_fix, is_trustworthy
 
 
@@ -40,7 +44,11 @@ class GnssFixTrustworthyCondition(BtNode):
         max_age_s (in, float, default 1.0): s, > 0; an older fix (the receiver went
             silent) is not trusted.
 
-    Returns SUCCESS when trustworthy, FAILURE otherwise. Services: Bus, Clock.
+    A fix that is not where the dead-reckoned motion since the last trusted fix puts
+    it (TF ``map → base_link``, ``/imu/data`` yaw; :class:`FixGuard`) is not trusted.
+
+    Returns SUCCESS when trustworthy, FAILURE otherwise. Services: Bus, Clock, and
+    optionally TfBuffer (without it, no dead-reckoning check).
     """
 
     KIND: ClassVar[NodeKind] = NodeKind.CONDITION
@@ -53,6 +61,8 @@ class GnssFixTrustworthyCondition(BtNode):
     def on_setup(self, context: BtContext) -> None:
         self._bus = context.require(Bus)
         self._clock = context.clock
+        self._tf = context.get(TfBuffer)
+        self._guard = FixGuard()
 
     def update(self) -> Status:
         max_sigma = float(self.get_input("max_sigma_m"))
@@ -63,7 +73,10 @@ class GnssFixTrustworthyCondition(BtNode):
             raise self.error(f"max_age_s must be > 0, got {max_age}")
         fix = self._bus.latest(str(self.get_input("fix_topic")), NavSatFix)
         fresh = fix is not None and self._clock.now_s - fix.header.stamp_s <= max_age
-        return Status.SUCCESS if fresh and is_trustworthy(fix, max_sigma) else Status.FAILURE
+        pose, enu_yaw = dead_reckoning(self._tf, self._bus.latest("/imu/data", Imu))
+        self._guard.position(fix, pose, enu_yaw)
+        ok = fresh and is_trustworthy(fix, max_sigma) and self._guard.trusted
+        return Status.SUCCESS if ok else Status.FAILURE
 
 
 def _point(w: GnssWaypoint) -> GeodeticPoint:

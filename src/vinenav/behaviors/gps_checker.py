@@ -11,6 +11,13 @@ farther away than its closest approach. The thesis' radius alone (0.3 m in the
 mission) lets a robot that runs 0.5 m beside the row's end — a curved row, missing
 plants near the end — drive on into the headland and beyond; the pass test needs
 no row direction, which a curved row's chord would get wrong.
+
+Where the fix cannot be used — NO_FIX (an outage), or a position the robot's fused
+motion contradicts (multipath with a good covariance, which the map EKF's gate also
+rejects) — the position is the fused dead reckoning from the last trusted fix
+(:class:`~vinenav.localization.fix_guard.FixGuard`, docs/faults.md): a row end in
+an outage is still reached, and a jump does not end a row early. With RTK fixes
+every fix is trusted and the thesis' test is unchanged.
 """
 
 from __future__ import annotations
@@ -25,7 +32,9 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geodesy import haversine_m
-from vinenav.core.messages import Bool, NavSatFix, NavSatStatus
+from vinenav.core.messages import Bool, Imu, NavSatFix
+from vinenav.core.tf import TfBuffer
+from vinenav.localization.fix_guard import FixGuard, dead_reckoning
 
 
 class GPSCheckerNodeAction(BtNode):
@@ -47,7 +56,8 @@ class GPSCheckerNodeAction(BtNode):
         waypoint_index (out, int, default ``{waypoint_index}``): next waypoint.
         row_ends (out, int, default ``{row_ends}``): ``end`` waypoints reached so far.
 
-    Returns SUCCESS; RUNNING until the first valid fix arrives. Service: Bus.
+    Returns SUCCESS; RUNNING until the first valid fix arrives. Services: Bus, and
+    optionally TfBuffer (the fused ``map → base_link`` for dead reckoning).
     """
 
     PORTS: ClassVar[tuple[Port, ...]] = (
@@ -65,6 +75,8 @@ class GPSCheckerNodeAction(BtNode):
 
     def on_setup(self, context: BtContext) -> None:
         self._bus = context.require(Bus)
+        self._tf = context.get(TfBuffer)
+        self._guard = FixGuard()
         path = str(self.get_input("waypoints_file"))
         self._waypoints = load_waypoints(path) if path else context.require(WaypointList)
         self._index = 0
@@ -77,12 +89,16 @@ class GPSCheckerNodeAction(BtNode):
             raise self.error(f"threshold_m must be > 0, got {threshold}")
         end_topic = str(self.get_input("end_topic"))
         fix = self._bus.latest(str(self.get_input("fix_topic")), NavSatFix)
-        if fix is None or fix.status == NavSatStatus.NO_FIX:
+        pose, enu_yaw = dead_reckoning(self._tf, self._bus.latest("/imu/data", Imu))
+        here = self._guard.position(fix, pose, enu_yaw)
+        if here is None:
             return Status.RUNNING
         wps = self._waypoints.waypoints
         if self._index < len(wps):
             wp = wps[self._index]
-            d = haversine_m(fix.latitude_deg, fix.longitude_deg, wp.latitude_deg, wp.longitude_deg)
+            d = haversine_m(
+                here.latitude_deg, here.longitude_deg, wp.latitude_deg, wp.longitude_deg
+            )
             start_threshold = float(self.get_input("start_threshold_m"))
             limit = start_threshold if wp.kind == "start" and start_threshold > 0.0 else threshold
             if d < limit or (wp.kind == "end" and self._passed(d)):

@@ -54,6 +54,13 @@ def register(subparsers: Any) -> None:
             f"(default: {','.join(SCENARIOS)}, the thesis' three)"
         ),
     )
+    p.add_argument(
+        "--faults",
+        type=_csv,
+        default=(),
+        metavar="LIST",
+        help="comma-separated faults injected in every run, or all (docs/faults.md; default: none)",
+    )
     p.add_argument("--runs", type=int, default=10, help="seeds per combination (default: 10)")
     p.add_argument("--seed-base", type=int, default=0, help="first seed (default: 0)")
     p.add_argument(
@@ -110,6 +117,7 @@ def _run(args: argparse.Namespace) -> int:
         retry_failed=args.retry_failed,
         fixed_layout=args.fixed_layout,
         tree_file=None if args.tree is None else Path(args.tree),
+        faults=tuple(args.faults),
     )
     sink: ProgressSink = RichProgress() if sys.stderr.isatty() else LineProgress(sys.stderr)
     start = time.perf_counter()  # wall time of the campaign, for the user only

@@ -43,6 +43,14 @@ def register(subparsers: Any) -> None:
         help="draw the world's jitter, canopy and missing plants from N (its parameters "
         "unchanged; default: the world file's seed)",
     )
+    p.add_argument(
+        "--faults",
+        metavar="LIST",
+        default="",
+        help="comma-separated faults injected in the simulator, or all: lidar_dropout, "
+        "lidar_clutter, gnss_outage, gnss_multipath, wheel_slip, imu_bias, person, teleop "
+        "(docs/faults.md; default: none)",
+    )
     p.add_argument("--rows", type=int, help="rows to cover (default: every row of the world)")
     p.add_argument("--speed", type=float, metavar="M_S", help="desired speed, m/s (default 0.5)")
     p.add_argument("--tree", metavar="FILE", help="main BT XML (default: packaged main tree)")
@@ -70,6 +78,7 @@ def _spec(args: argparse.Namespace, out_dir: Path) -> MissionSpec:
     data: dict[str, Any] = {
         "algorithm": args.algorithm,
         "scenario": args.scenario,
+        "faults": args.faults,
         "world_file": args.world,
         "seed": args.seed,
         "layout_seed": args.layout_seed,
@@ -109,9 +118,10 @@ def run(args: argparse.Namespace) -> int:
     from vinenav.evaluation.atomic import writable_dir
     from vinenav.evaluation.output import run_timed
 
-    label = f"{args.algorithm}-{args.scenario}-{args.seed}"
-    out_dir = Path(args.out) if args.out else Path("runs") / label
     live = live_config(args, "vinenav run")
+    spec = _spec(args, Path(args.out or "."))
+    label = spec.label
+    out_dir = Path(args.out) if args.out else Path("runs") / label
     spec = _spec(args, out_dir)
     if spec.record_dir is not None and Path(spec.record_dir).exists():
         from vinenav.core.errors import VinenavError
@@ -166,6 +176,10 @@ def _report(result: Any, spec: MissionSpec, out_dir: Path, label: str) -> int:
     )
     if result.record.error:
         print(f"  error: {result.record.error}")
+    if spec.faults:
+        events = metrics["faults"]["events"]
+        kinds = ", ".join(f"{k} {n}" for k, n in metrics["faults"]["happened"].items())
+        print(f"  faults: {len(events)} happened ({kinds or 'none reached'})")
     print(f"  metrics: {out_dir / 'metrics.json'}")
     print(f"  figure:  {out_dir / 'trajectory.png'}")
     print(f"  trajectory: {out_dir / 'trajectory.csv'}")

@@ -6,7 +6,7 @@ scenario; a campaign runs them all and reduces them to ``summary.json``,
 
     DIR/campaign.json                       what was asked (informative)
     DIR/worlds/<world>.yaml                 a copy of every world run
-    DIR/<world>/<algorithm>-<scenario>-<seed>/
+    DIR/<world>/<algorithm>-<scenario>[+<faults>]-<seed>/
         metrics.json  trajectory.csv  trajectory.png  [bag/]   as ``vinenav run`` writes
     DIR/summary.json  DIR/report.md  DIR/figures/*.png
 
@@ -56,6 +56,7 @@ from vinenav.evaluation.campaign_runs import (
 )
 from vinenav.mission.spec import ALGORITHMS as KNOWN_ALGORITHMS
 from vinenav.mission.spec import SCENARIOS as KNOWN_SCENARIOS
+from vinenav.sim.faults import faults_tag, parse_faults
 from vinenav.world import World, load_world
 
 __all__ = [
@@ -114,6 +115,9 @@ class CampaignConfig:
     """Every run in the world file's own layout (default: a layout per seed)."""
     tree_file: Path | None = None
     """One main BT XML for every run (e.g. a variant of a packaged tree)."""
+    faults: tuple[str, ...] = ()
+    """Faults injected in every run (docs/faults.md); their run directories read
+    ``<algorithm>-<scenario>+<faults>-<seed>``."""
     run_fn: RunFunction | None = None
     """Per-run function; None = :func:`run_one_mission`."""
 
@@ -136,6 +140,10 @@ class CampaignConfig:
                 raise CampaignError(f"unknown {name} {bad[0]!r}; choose from {', '.join(known)}")
         if not self.world_files:
             raise CampaignError("no world given")
+        try:
+            parse_faults(self.faults)
+        except ValueError as err:
+            raise CampaignError(f"--faults: {err}") from err
         if self.tree_file is not None:
             from vinenav.bt.errors import TreeError
             from vinenav.bt.loader import load_tree
@@ -182,7 +190,9 @@ def plan_runs(cfg: CampaignConfig) -> list[RunSpec]:
         for algorithm in cfg.algorithms:
             for scenario in cfg.scenarios:
                 for seed in range(cfg.seed_base, cfg.seed_base + cfg.runs):
-                    run_dir = cfg.out_dir / name / f"{algorithm}-{scenario}-{seed}"
+                    tag = faults_tag(parse_faults(cfg.faults))
+                    label = f"{scenario}+{tag}" if tag else scenario
+                    run_dir = cfg.out_dir / name / f"{algorithm}-{label}-{seed}"
                     layout = None if cfg.fixed_layout else world.config.seed + seed
                     specs.append(
                         RunSpec(
@@ -197,6 +207,7 @@ def plan_runs(cfg: CampaignConfig) -> list[RunSpec]:
                             cfg.speed_mps,
                             layout,
                             None if cfg.tree_file is None else str(Path(cfg.tree_file).resolve()),
+                            parse_faults(cfg.faults),
                         )
                     )
     return specs
@@ -219,6 +230,7 @@ def _write_manifest(cfg: CampaignConfig, worlds: Sequence[tuple[str, str | None,
             "speed_mps": cfg.speed_mps,
             "fixed_layout": cfg.fixed_layout,
             "tree": None if cfg.tree_file is None else str(cfg.tree_file),
+            "faults": list(parse_faults(cfg.faults)),
         },
     )
 

@@ -1,7 +1,7 @@
 """One campaign run, as a worker process sees it: spec, execution, failed rows.
 
 A run is a pure function of its :class:`RunSpec` (world, layout seed, algorithm,
-scenario, seed): any worker, on any engine, writes the same run directory.
+scenario, faults, seed): any worker, on any engine, writes the same run directory.
 Executing a run cleans a partial directory, runs it, and turns an exception into
 a failed row (``failure_reason: "exception"``, the traceback in ``error.json``) so
 that one bad run never kills a campaign (:mod:`~vinenav.evaluation.campaign`).
@@ -21,6 +21,7 @@ from vinenav.core.errors import VinenavError
 from vinenav.evaluation.atomic import atomic_write_json
 from vinenav.evaluation.summary import METRICS_FILE
 from vinenav.mission.spec import MissionSpec
+from vinenav.sim.faults import faults_tag
 
 ERROR_FILE = "error.json"
 BAG_DIR = "bag"
@@ -48,11 +49,15 @@ class RunSpec:
     """The world's layout seed for this run; None = the world file's own."""
     tree_file: str | None = None
     """Main BT XML for every algorithm; None = each algorithm's packaged tree."""
+    faults: tuple[str, ...] = ()
+    """Faults injected in the simulator (``MissionSpec.faults``, docs/faults.md)."""
 
     @property
     def label(self) -> str:
-        """``world/algorithm-scenario-seed``."""
-        return f"{self.world_name}/{self.algorithm}-{self.scenario}-{self.seed}"
+        """``world/algorithm-scenario-seed`` (``scenario+faults`` with faults)."""
+        tag = faults_tag(self.faults)
+        scenario = f"{self.scenario}+{tag}" if tag else self.scenario
+        return f"{self.world_name}/{self.algorithm}-{scenario}-{self.seed}"
 
 
 RunFunction = Callable[[RunSpec], Mapping[str, Any]]
@@ -97,6 +102,7 @@ def failed_row(spec: RunSpec, reason: str, error: str) -> dict[str, Any]:
         "rows_target": spec.rows,
         "layout_seed": spec.layout_seed,
         "collisions": 0,
+        "faults": {"requested": list(spec.faults), "happened": {}, "events": []},
     }
 
 
@@ -146,6 +152,7 @@ def mission_spec(spec: RunSpec) -> MissionSpec:
         speed_mps=spec.speed_mps,
         layout_seed=spec.layout_seed,
         tree_file=spec.tree_file,
+        faults=spec.faults,
         record_dir=str(Path(spec.run_dir) / BAG_DIR) if spec.record else None,
     )
 

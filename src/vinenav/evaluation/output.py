@@ -76,6 +76,22 @@ def trajectory_csv(record: RunRecord, world: World) -> str:
     return "\n".join(lines) + "\n"
 
 
+def fault_metrics(result: MissionResult) -> dict[str, Any]:
+    """``metrics.json`` ``faults``: those asked for and every one that happened, with the
+    footprint's closest approach to each person (docs/faults.md)."""
+    happened: dict[str, int] = {}
+    for record in result.faults:
+        happened[record.event.kind] = happened.get(record.event.kind, 0) + 1
+    return {
+        "requested": list(result.spec.faults),
+        "happened": happened,
+        "events": [
+            record.to_json(result.fault_clearance_m.get(i))
+            for i, record in enumerate(result.faults)
+        ],
+    }
+
+
 def _finite(value: Any) -> Any:
     """JSON has no NaN/inf: non-finite numbers become null."""
     if isinstance(value, dict):
@@ -99,6 +115,7 @@ def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     metrics = compute_metrics(record, world)
     metrics["world_file"] = result.spec.world_file
     metrics["start_lateral_offset_m"] = world.config.start.lateral_offset_m
+    metrics["faults"] = fault_metrics(result)
     _atomic_write(
         out / "trajectory.csv",
         lambda p: p.write_text(trajectory_csv(record, world), encoding="utf-8"),

@@ -17,7 +17,9 @@ the failed rows a campaign writes for runs that raised) to ``summary.json``:
   the lateral error at the robot and the share of wrongly labelled lines;
 - ``average_speed_mps``: path / time of the successful runs; ``turns``: statistics
   over every completed headland turn (time, excursion, clearance, and how many left
-  the headland, reversed their heading or looped); ``layouts``: the layout seeds run.
+  the headland, reversed their heading or looped); ``layouts``: the layout seeds run;
+  ``faults``: the faults asked for and how many of each happened (docs/faults.md) —
+  runs with faults are grouped under the scenario ``<scenario>+<faults>``.
 
 Statistics of fewer than two values have no std and no interval (null). Values a
 run does not have (a run that raised has no deviation) are left out, so each
@@ -37,6 +39,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from vinenav.core.errors import VinenavError
+from vinenav.sim.faults import faults_tag
 
 SUMMARY_SCHEMA = 1
 METRICS_FILE = "metrics.json"
@@ -55,9 +58,14 @@ class RunEntry:
 
     @property
     def key(self) -> tuple[str, str, str]:
-        """(world, algorithm, scenario)."""
+        """(world, algorithm, scenario); the scenario reads ``<scenario>+<faults>`` for a
+        run with faults (``+all`` for every fault), so faulted runs form groups of their own."""
         m = self.metrics
-        return (str(m.get("world", "?")), str(m.get("algorithm", "?")), str(m.get("scenario", "?")))
+        scenario = str(m.get("scenario", "?"))
+        tag = faults_tag(tuple(str(f) for f in (_get(m, "faults", "requested") or ())))
+        if tag:
+            scenario = f"{scenario}+{tag}"
+        return (str(m.get("world", "?")), str(m.get("algorithm", "?")), scenario)
 
 
 def describe(values: Iterable[float | None]) -> dict[str, Any]:
@@ -148,6 +156,16 @@ def _turns(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     }
 
 
+def _faults(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The faults asked for in the group's runs and how many of each happened, summed."""
+    requested = sorted({str(f) for m in runs for f in (_get(m, "faults", "requested") or ())})
+    happened: dict[str, int] = {}
+    for m in runs:
+        for kind, n in (_get(m, "faults", "happened") or {}).items():
+            happened[str(kind)] = happened.get(str(kind), 0) + int(n)
+    return {"requested": requested, "happened": dict(sorted(happened.items()))}
+
+
 def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The summary of the runs of one world × algorithm × scenario (module docstring)."""
     ok = [m for m in runs if m.get("success") is True]
@@ -212,6 +230,7 @@ def summarize_group(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             if m.get("path_length_m") and m.get("mission_time_s")
         ),
         "turns": _turns(runs),
+        "faults": _faults(runs),
         "wall_time_s": describe(m.get("wall_time_s") for m in runs),
     }
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 from pydantic import Field, model_validator
 
 from vinenav.io.config import ConfigModel
+from vinenav.sim.faults import FaultsConfig
 
 
 class GnssDegradedConfig(ConfigModel):
@@ -139,6 +140,14 @@ class MissionConfig(ConfigModel):
         description="scans, 1–1000, consecutive slope-deviating scans that end a row "
         "(§3.4.4; 1 s at 10 Hz: a robot pushed off heading loses a wall for a few scans)",
     )
+    scan_timeout_s: float = Field(
+        0.5,
+        ge=0.0,
+        le=60.0,
+        description="s, 0–60, the controller waits, the robot stopped, while the last scan "
+        "is older than this (the local costmap's expected_update_rate; a silent LiDAR, "
+        "docs/faults.md); 0 = never",
+    )
     missing_line_is_deviation: bool = Field(
         False,
         description="§3.4.4: count a scan without one of the lines as deviating; off, a "
@@ -165,6 +174,10 @@ class MissionConfig(ConfigModel):
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",
+    )
+    faults: FaultsConfig = Field(
+        default_factory=FaultsConfig,
+        description="every fault's places, timing and size (MissionSpec.faults, docs/faults.md)",
     )
 
     @model_validator(mode="after")

@@ -35,7 +35,7 @@ from vinenav.mission.record import CollisionRecord, EndedBy, RunRecord
 from vinenav.mission.scenarios import TeleopWindow, teleop_plan
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.mission.stack import MissionStack, load_mission_world
-from vinenav.sim import DisturbanceWindow
+from vinenav.sim import DisturbanceWindow, FaultRecord
 from vinenav.world import World
 
 MODE_TOPIC = "/navigation_mode"
@@ -92,6 +92,10 @@ class MissionResult:
     record: RunRecord
     task_times: Mapping[str, TaskTime] = field(default_factory=dict)
     """Per executor task: calls and time, when the run was profiled (else empty)."""
+    faults: tuple[FaultRecord, ...] = ()
+    """The faults that happened (``spec.faults``; ground truth, for evaluation)."""
+    fault_clearance_m: Mapping[int, float] = field(default_factory=dict)
+    """Per ``person`` fault (index in ``faults``): the footprint's closest approach (m)."""
 
 
 class _Mission:
@@ -279,4 +283,7 @@ def run_mission(
         if recorder is not None:
             recorder.close()
     times = mission.stack.executor.task_times() if task_timer is not None else {}
-    return MissionResult(spec, world, record, times)
+    injector = mission.sim.faults
+    faults = () if injector is None else tuple(injector.log)
+    clearance = {} if injector is None else dict(injector.person_clearance_m)
+    return MissionResult(spec, world, record, times, faults, clearance)

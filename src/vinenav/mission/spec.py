@@ -9,11 +9,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from vinenav.core.errors import VinenavError
 from vinenav.io.config import ConfigModel
 from vinenav.mission.config import MissionConfig
+from vinenav.sim.faults import faults_tag, parse_faults
 
 Algorithm = Literal["gnss", "lidar", "hybrid"]
 Scenario = Literal["standard", "misaligned", "teleop", "gnss_degraded"]
@@ -69,12 +70,25 @@ class MissionSpec(ConfigModel):
     misaligned_offset_m: float = Field(
         -1.0, ge=-1.5, le=1.5, description="m, lateral start offset of `misaligned` (§4.2.3)"
     )
+    faults: tuple[str, ...] = Field(
+        (),
+        description="faults injected in the simulator (docs/faults.md): any of lidar_dropout, "
+        "lidar_clutter, gnss_outage, gnss_multipath, wheel_slip, imu_bias, person, teleop, or "
+        "all; placed and timed from the seed, combinable with any scenario",
+    )
     record_dir: str | None = Field(
         None, description="write a rosbag2 (MCAP) recording of the run to this directory"
     )
     config: MissionConfig = Field(
         default_factory=MissionConfig, description="the mission's tuning (MissionConfig)"
     )
+
+    @field_validator("faults", mode="before")
+    @classmethod
+    def _known_faults(cls, value: object) -> tuple[str, ...]:
+        if isinstance(value, str | list | tuple):
+            return parse_faults(value if isinstance(value, str) else [str(v) for v in value])
+        raise ValueError("faults must be a comma-separated string or a list of fault names")
 
     def budget_s(self, rows: int, row_length_m: float) -> float:
         """The sim-time budget (s) of a mission over ``rows`` rows of ``row_length_m``."""
@@ -84,5 +98,8 @@ class MissionSpec(ConfigModel):
 
     @property
     def label(self) -> str:
-        """``<algorithm>-<scenario>-<seed>``, the default output directory name."""
-        return f"{self.algorithm}-{self.scenario}-{self.seed}"
+        """``<algorithm>-<scenario>-<seed>``, the default output directory name, with
+        ``+<faults>`` after the scenario when faults are injected (``+all`` for all)."""
+        tag = faults_tag(self.faults)
+        scenario = f"{self.scenario}+{tag}" if tag else self.scenario
+        return f"{self.algorithm}-{scenario}-{self.seed}"

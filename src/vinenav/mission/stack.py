@@ -40,7 +40,7 @@ from vinenav.mission.scenarios import degraded_gnss, start_config
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
 from vinenav.perception import PerceptionConfig
-from vinenav.sim import SimConfig, Simulator, resolve_sim_config
+from vinenav.sim import FaultInjector, SimConfig, Simulator, draw_fault_plan, resolve_sim_config
 from vinenav.world import World, WorldConfig
 
 #: Algorithm → the frame its main tree navigates in.
@@ -110,7 +110,9 @@ def row_navigator_config(
     checker's heading tolerance is ``row_entry_yaw_tolerance_rad`` (Nav2: 0.25): the
     robot enters the next row aligned, so the walls lie one on each side of it (a
     wall crossing the robot's heading inside the box filter cannot be clustered,
-    §3.2.2). ``window`` holds the global costmap's ``width_m``, ``height_m``,
+    §3.2.2). The local costmap expects a scan every ``scan_timeout_s`` (the
+    controller waits, the robot stopped, when the LiDAR falls silent). ``window``
+    holds the global costmap's ``width_m``, ``height_m``,
     ``origin_x_m``, ``origin_y_m`` and ``resolution_m``; ``speed_mps`` (None: the
     navigator default) is RPP's desired speed.
     """
@@ -124,11 +126,14 @@ def row_navigator_config(
     checker = cfg.goal_checker.model_copy(
         update={"yaw_goal_tolerance": mc.row_entry_yaw_tolerance_rad}
     )
+    local = cfg.local_costmap
+    scans = local.obstacle_layer.model_copy(update={"expected_update_rate": mc.scan_timeout_s})
     cfg = cfg.model_copy(
         update={
             "global_costmap": cfg.global_costmap.model_copy(
                 update={"inflation_layer": inflation, **window}
             ),
+            "local_costmap": local.model_copy(update={"obstacle_layer": scans}),
             "goal_checker": checker,
         }
     )
@@ -224,6 +229,27 @@ def sim_config(spec: MissionSpec, world: World) -> SimConfig:
     return cfg.model_copy(update={"gnss": gnss})
 
 
+def fault_injector(
+    spec: MissionSpec, world: World, rows: int, sim_cfg: SimConfig
+) -> FaultInjector | None:
+    """The run's faults (``spec.faults``) planned over its ``rows`` mission rows, or None."""
+    if not spec.faults:
+        return None
+    order = world.mission_order()[:rows]
+    lengths = [world.row(i).length_m for i in order]
+    plan = draw_fault_plan(spec.faults, spec.config.faults, lengths, spec.seed)
+    robot = sim_cfg.robot
+    return FaultInjector(
+        world,
+        plan,
+        spec.config.faults,
+        mission_rows=order,
+        seed=spec.seed,
+        footprint_length_m=robot.footprint_length_m,
+        footprint_width_m=robot.footprint_width_m,
+    )
+
+
 class NavigationStack:
     """The stack without a simulator: localization, navigator and main tree.
 
@@ -287,8 +313,15 @@ class MissionStack:
         self.bus = Bus()
         self.tf = TfBuffer()
         self.executor = Executor(self.clock)
+        sim_cfg = sim_config(spec, world)
         self.sim = Simulator(
-            world, self.bus, self.tf, self.clock, config=sim_config(spec, world), seed=spec.seed
+            world,
+            self.bus,
+            self.tf,
+            self.clock,
+            config=sim_cfg,
+            seed=spec.seed,
+            faults=fault_injector(spec, world, rows, sim_cfg),
         )
         self.stack = NavigationStack(
             self.bus,

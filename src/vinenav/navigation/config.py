@@ -63,6 +63,14 @@ class ObstacleLayerConfig(ConfigModel):
     )
     clearing: bool = Field(True, description="ray-trace free space along the beams")
     marking: bool = Field(True, description="mark returns as lethal obstacles")
+    expected_update_rate: float = Field(
+        0.0,
+        ge=0.0,
+        le=60.0,
+        description="s, the costmap is not current when its last scan is older than this "
+        "and the controller then waits, the robot stopped (Nav2 observation source "
+        "expected_update_rate, costmap isCurrent); 0 = any time between scans (Nav2)",
+    )
 
     @model_validator(mode="after")
     def _check_ranges(self) -> ObstacleLayerConfig:

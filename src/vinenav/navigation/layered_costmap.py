@@ -70,6 +70,17 @@ class LayeredCostmap:
         self._rasterised_for: tuple[int, float, float] | None = None
         # Fixed grid: a cloud received since the last rasterisation.
         self._cloud_pending = False
+        #: Stamp (s) of the last scan folded in, None before the first.
+        self.last_scan_stamp_s: float | None = None
+
+    def is_current(self, now_s: float) -> bool:
+        """Nav2's ``Costmap2DROS::isCurrent``: the scan source updated within its
+        ``expected_update_rate`` (always, when that is 0 or the layer is off)."""
+        layer = self.config.obstacle_layer
+        if not layer.enabled or layer.expected_update_rate <= 0.0:
+            return True
+        last = self.last_scan_stamp_s
+        return last is not None and now_s - last <= layer.expected_update_rate + 1e-9
 
     @property
     def frame(self) -> str:
@@ -118,6 +129,7 @@ class LayeredCostmap:
         layer = self.config.obstacle_layer
         if not layer.enabled:
             return
+        self.last_scan_stamp_s = scan.header.stamp_s
         cm = self.costmap
         shape = cm.costs.shape
         grid_origin = (cm.origin_x_m, cm.origin_y_m)

@@ -10,12 +10,19 @@ from vinenav.sim.config import (
     resolve_sim_config,
 )
 from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
+from vinenav.sim.fault_injector import FaultInjector, FaultRecord
+from vinenav.sim.faults import FAULTS, FaultEvent, FaultsConfig, draw_fault_plan, parse_faults
 from vinenav.sim.lidar import LidarCaster, beam_angles, cast_ranges
 from vinenav.sim.simulator import Simulator, TfMode
 
 __all__ = [
+    "FAULTS",
     "CollisionEvent",
     "DisturbanceWindow",
+    "FaultEvent",
+    "FaultInjector",
+    "FaultRecord",
+    "FaultsConfig",
     "GnssConfig",
     "ImuConfig",
     "LidarCaster",
@@ -28,5 +35,7 @@ __all__ = [
     "TfMode",
     "beam_angles",
     "cast_ranges",
+    "draw_fault_plan",
+    "parse_faults",
     "resolve_sim_config",
 ]

@@ -46,6 +46,19 @@ def fix_status(std_m: float) -> NavSatStatus:
     return NavSatStatus.FIX
 
 
+def no_fix_message(stamp_s: float) -> NavSatFix:
+    """What a receiver without a position publishes: NO_FIX, NaN position (REP 145)."""
+    return NavSatFix(
+        header=Header(stamp_s, "gps"),
+        latitude_deg=math.nan,
+        longitude_deg=math.nan,
+        altitude_m=math.nan,
+        status=NavSatStatus.NO_FIX,
+        position_covariance=np.zeros((3, 3)),
+        position_covariance_type=CovarianceType.UNKNOWN,
+    )
+
+
 #: Tolerance (m) the fitted conversion must meet against pymap3d on its check points.
 _FIT_TOLERANCE_M = 1e-6
 _M_PER_DEG = 111_320.0
@@ -171,15 +184,7 @@ class GnssModel:
             std = math.hypot(std, cfg.canopy_noise_std_m)
         n = self._rng.standard_normal(3)
         if self._in_outage(stamp_s, under_canopy):
-            return NavSatFix(
-                header=Header(stamp_s, "gps"),
-                latitude_deg=math.nan,
-                longitude_deg=math.nan,
-                altitude_m=math.nan,
-                status=NavSatStatus.NO_FIX,
-                position_covariance=np.zeros((3, 3)),
-                position_covariance_type=CovarianceType.UNKNOWN,
-            )
+            return no_fix_message(stamp_s)
         east, north = x_m + std * float(n[0]), y_m + std * float(n[1])
         if degraded:
             east, north = east + self.bias_m[0], north + self.bias_m[1]

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Literal
 
 import numpy as np
@@ -36,10 +37,11 @@ from vinenav.core.executor import Executor
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, Odometry, Twist
 from vinenav.core.tf import TfBuffer
-from vinenav.sim.collision import FootprintChecker
+from vinenav.sim.collision import FootprintChecker, rectangle_clearance_m
 from vinenav.sim.config import SimConfig, resolve_sim_config
 from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
-from vinenav.sim.gnss import GnssModel
+from vinenav.sim.fault_injector import FaultInjector
+from vinenav.sim.gnss import GnssModel, no_fix_message
 from vinenav.sim.imu import ImuModel
 from vinenav.sim.kinematics import integrate_arc, step_velocity
 from vinenav.sim.lidar import LidarCaster, beam_angles
@@ -66,6 +68,7 @@ class Simulator:
         config: SimConfig | None = None,
         seed: int = 0,
         tf_mode: TfMode = "none",
+        faults: FaultInjector | None = None,
     ) -> None:
         if tf_mode not in ("none", "ground_truth"):
             raise SimError(f"tf_mode must be 'none' or 'ground_truth', got {tf_mode!r}")
@@ -82,6 +85,8 @@ class Simulator:
         )
         self.seed = seed
         self.tf_mode: TfMode = tf_mode
+        #: The run's faults (sim/faults.py), or None: then nothing is injected or drawn.
+        self.faults = faults
 
         streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)]
         cfg = self.config
@@ -92,6 +97,7 @@ class Simulator:
 
         self.ground_truth: Pose2D = world.start_pose()
         self.true_twist = Twist()
+        self._wheel_twist = (0.0, 0.0)
         self.collisions: list[CollisionEvent] = []
         self.stopped = False
         self.steps = 0
@@ -149,7 +155,12 @@ class Simulator:
         self._cmd_stamp_s = self.clock.now_s
 
     def command_at(self, t_s: float) -> Twist:
-        """The command in force at ``t_s``: a disturbance, the last /cmd_vel, or zero."""
+        """The command in force at ``t_s``: the operator of the ``teleop`` fault, a
+        disturbance, the last /cmd_vel, or zero."""
+        if self.faults is not None:
+            operator = self.faults.command(t_s, self.ground_truth)
+            if operator is not None:
+                return operator
         for window in self._disturbances:
             if window.active(t_s):
                 return window.twist
@@ -173,22 +184,40 @@ class Simulator:
         self.steps += 1
         if self.stopped:
             self.true_twist = Twist()
+            self._wheel_twist = (0.0, 0.0)
             self._accel = (0.0, 0.0)
             self.odometry.update(0.0, 0.0, dt)
             self._publish_true_tf(now_s)
             return
         cmd = self.command_at(last)
-        v0, w0 = self.true_twist.linear_x_mps, self.true_twist.angular_z_radps
+        v0, w0 = self._wheel_twist
         v, w = step_velocity(v0, w0, cmd.linear_x_mps, cmd.angular_z_radps, self.config.robot, dt)
-        self.ground_truth = integrate_arc(self.ground_truth, v, w, dt)
-        self.true_twist = Twist(v, w)
-        self._accel = ((v - v0) / dt, v * w)
+        self._wheel_twist = (v, w)
+        # wheel_slip: the wheels (and the encoders) turn, the robot moves 1 − slip of it.
+        keep = 1.0 if self.faults is None else 1.0 - self.faults.slip(last)
+        vt, wt = v * keep, w * keep
+        vt0 = self.true_twist.linear_x_mps
+        self.ground_truth = integrate_arc(self.ground_truth, vt, wt, dt)
+        self.true_twist = Twist(vt, wt)
+        self._accel = ((vt - vt0) / dt, vt * wt)
         self.odometry.update(v * dt, w * dt, dt)
+        if self.faults is not None:
+            self.faults.update(now_s, self.ground_truth)
         self._check_contact(now_s)
         self._publish_true_tf(now_s)
 
     def _check_contact(self, now_s: float) -> None:
         idx, clearance = self._footprint.contacts(self.ground_truth)
+        if self.faults is not None:  # the person of the `person` fault: index −1
+            people = self.faults.person_circles(now_s)
+            if len(people):
+                fp = self.config.robot
+                gap = rectangle_clearance_m(
+                    people, self.ground_truth, fp.footprint_length_m / 2, fp.footprint_width_m / 2
+                )
+                hit = gap <= 0.0
+                idx = np.concatenate([idx, np.full(int(hit.sum()), -1, dtype=idx.dtype)])
+                clearance = np.concatenate([clearance, gap[hit]])
         touching = len(idx) > 0
         if touching and not self._in_contact:
             deepest = int(idx[int(np.argmin(clearance))])
@@ -196,6 +225,7 @@ class Simulator:
             self.collisions.append(CollisionEvent(now_s, pose.x_m, pose.y_m, deepest))
             self.stopped = True
             self.true_twist = Twist()
+            self._wheel_twist = (0.0, 0.0)
         self._in_contact = touching
 
     def _publish_true_tf(self, now_s: float) -> None:
@@ -227,6 +257,9 @@ class Simulator:
         msg = self.imu.measure(
             now_s, gt.yaw_rad, self.true_twist.angular_z_radps, self._accel[0], self._accel[1], dt
         )
+        bias = 0.0 if self.faults is None else self.faults.gyro_bias_radps(now_s)
+        if bias != 0.0:  # imu_bias: the covariance does not show it
+            msg = replace(msg, angular_velocity_z_radps=msg.angular_velocity_z_radps + bias)
         self.bus.publish("/imu/data", msg)
 
     def true_scan_ranges(self) -> np.ndarray:
@@ -234,10 +267,25 @@ class Simulator:
         laser = self.ground_truth.compose(self.laser_mount)
         return self._caster.cast(self.world.circles, laser, self.config.lidar.range_max_m)
 
+    def _scan_ranges(self, now_s: float) -> np.ndarray:
+        """The true ranges with what the faults add (a person, clutter) in front."""
+        ranges = self.true_scan_ranges()
+        if self.faults is None:
+            return ranges
+        extra = self.faults.extra_circles(now_s, self.ground_truth)
+        if len(extra):
+            laser = self.ground_truth.compose(self.laser_mount)
+            np.minimum(
+                ranges, self._caster.cast(extra, laser, self.config.lidar.range_max_m), out=ranges
+            )
+        return ranges
+
     def publish_scan(self, now_s: float) -> None:
         """Publish /scan in ``laser``: +inf no return, −inf closer than range_min (REP 117)."""
+        if self.faults is not None and self.faults.scan_silent(now_s):
+            return  # lidar_dropout
         cfg = self.config.lidar
-        ranges = self.true_scan_ranges()
+        ranges = self._scan_ranges(now_s)
         noise = self._lidar_rng.standard_normal(len(ranges))
         noise *= cfg.noise_std_m
         ranges += noise  # inf (no return) stays inf
@@ -262,4 +310,9 @@ class Simulator:
         gt = self.ground_truth
         xy = np.array([[gt.x_m, gt.y_m]])
         under = bool(self.world.in_vine_block(xy)[0])
-        self.bus.publish("/gps/fix", self.gnss.measure(now_s, gt.x_m, gt.y_m, under))
+        if self.faults is None:
+            self.bus.publish("/gps/fix", self.gnss.measure(now_s, gt.x_m, gt.y_m, under))
+            return
+        no_fix, dx, dy = self.faults.gnss_state(now_s)  # gnss_outage, gnss_multipath
+        fix = self.gnss.measure(now_s, gt.x_m + dx, gt.y_m + dy, under)
+        self.bus.publish("/gps/fix", no_fix_message(now_s) if no_fix else fix)

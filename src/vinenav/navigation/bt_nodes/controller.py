@@ -28,8 +28,12 @@ class FollowPath(ActionLeaf):
     """Drive along ``path`` with Regulated Pure Pursuit until the goal checker agrees.
 
     The path may change while RUNNING (replanning): the controller takes it on the
-    next tick. Ports: in ``path``, ``controller_id``, ``goal_checker_id``; out
-    ``error_code_id``. FAILURE codes: :class:`ControllerErrorCode`.
+    next tick. While the local costmap is not current (its scans older than the
+    obstacle layer's ``expected_update_rate``: a silent LiDAR), it waits with the
+    robot stopped and RUNNING, as Nav2's controller_server waits for
+    ``costmap_ros_->isCurrent()`` before computing a command. Ports: in ``path``,
+    ``controller_id``, ``goal_checker_id``; out ``error_code_id``. FAILURE codes:
+    :class:`ControllerErrorCode`.
     """
 
     ACTION_NAME = "follow_path"
@@ -75,6 +79,9 @@ class FollowPath(ActionLeaf):
         robot_local = core.robot_pose(core.local_costmap.frame)
         if robot is None or robot_local is None:
             return self.fail(ControllerErrorCode.TF_ERROR, "no robot pose")
+        if not core.local_costmap.is_current(core.clock.now_s):
+            core.stop_robot()
+            return Status.RUNNING
         if not core.progress_checker.check(robot, core.clock.now_s):
             return self.fail(ControllerErrorCode.FAILED_TO_MAKE_PROGRESS, "Failed to make progress")
         try:

@@ -37,6 +37,9 @@ from vinenav.world.truth import FieldTruth
 
 #: m, the careful operator stops backing up when the footprint would touch within this.
 TELEOP_GUARD_M = 0.15
+#: s, triggers are checked this often (5 cm at 0.5 m/s): locating the robot in the
+#: rows costs ~50 µs, a fifth of a physics step's budget at 50 Hz.
+TRIGGER_PERIOD_S = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,6 +129,7 @@ class FaultInjector:
         self.person_clearance_m: dict[int, float] = {}
         self._footprint_half = (footprint_length_m / 2.0, footprint_width_m / 2.0)
         self._rng = np.random.default_rng(np.random.SeedSequence([seed, FAULT_STREAM_TAG, 0]))
+        self._next_check_s = -math.inf
         self._footprint = FootprintChecker(world.circles, footprint_length_m, footprint_width_m)
         v = world.config.vineyard
         #: Half the free corridor (m): canopy face to row centre.
@@ -133,12 +137,14 @@ class FaultInjector:
 
     # ---------------------------------------------------------------- triggers
     def update(self, now_s: float, pose: Pose2D) -> None:
-        """Start every pending event whose trigger the true ``pose`` reached."""
+        """Start every pending event whose trigger the true ``pose`` reached (checked
+        every ``TRIGGER_PERIOD_S``)."""
         if self._persons:
             self._leaving(now_s, pose)
             self._clearance(now_s, pose)
-        if not self._pending:
+        if not self._pending or now_s < self._next_check_s - 1e-9:
             return
+        self._next_check_s = now_s + TRIGGER_PERIOD_S
         loc = self.truth.locate(np.array([[pose.x_m, pose.y_m]]))
         s, v = float(loc.s_m[0]), float(loc.v_m[0])
         half = 0.5 * self.truth.spacing_m

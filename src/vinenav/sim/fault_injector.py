@@ -1,7 +1,8 @@
 """The faults at run time: triggers on the true position, and what each sensor gets.
 
 :class:`FaultInjector` holds a run's planned :class:`~vinenav.sim.faults.FaultEvent`
-list. At every physics step (:meth:`update`) it starts the events whose trigger the
+list. At the physics steps (:meth:`update`, every 0.1 s) it starts the events whose
+trigger the
 TRUE position reached (row band and metres along the row, ``world.truth``), and
 the simulator asks it, for the instant it publishes or integrates, what the fault
 does there::

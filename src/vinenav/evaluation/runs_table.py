@@ -101,6 +101,8 @@ def _get(m: Mapping[str, Any], *path: str) -> Any:
 
 
 def _faults(value: Any) -> str:
+    if isinstance(value, Mapping):  # metrics.json: {"requested": [...], "happened", "events"}
+        value = value.get("requested")
     if value is None:
         return ""
     if isinstance(value, str):

@@ -61,6 +61,8 @@ class TrialRun:
     def faults(self) -> str:
         """Injected faults, comma-separated; ``none`` without."""
         value = self.metrics.get("faults")
+        if isinstance(value, dict):  # metrics.json: {"requested": [...], "happened", "events"}
+            value = value.get("requested")
         if isinstance(value, list | tuple):
             value = ",".join(str(v) for v in value)
         return str(value) if value else "none"

@@ -10,7 +10,9 @@ wall time (``--time-scale 1``, as on a robot):
    The robot gets SIGINT and writes ``metrics.json`` (ground truth and the mode the
    stack announced, through the thesis' metrics).
 2. A second robot at the start; ``vinenav drive --algorithm lidar`` is killed with
-   SIGKILL once the robot moves: only the robot's command timeout can stop it.
+   SIGKILL once the robot moves: only the robot's command timeout can stop it (it
+   brakes to rest; the test notes the system time of the kill, the robot's stamps
+   are its system time at start + sim time).
 3. Again, stopped with SIGTERM: the drive sends a zero command as it exits. The
    robot's ``robot.json`` logs each time it came to rest after moving.
 The oracle of the metrics is the in-process ``vinenav run`` of the same world and
@@ -63,6 +65,10 @@ class Rig:
     sigterm_code: int | None = None
     sigterm_stdout: str = ""
     killed_moving: bool = False
+    moving_stamp_ns: int | None = None
+    """Stamp of the /odom that showed the robot moving before the kill."""
+    kill_ns: int | None = None
+    """System time of the SIGKILL."""
     terminated_moving: bool = False
     publications: dict[str, Any] = field(default_factory=dict)
     nodes: set[str] = field(default_factory=set)
@@ -92,16 +98,18 @@ def _vinenav(*args: str) -> subprocess.Popen[str]:
     )
 
 
-def _wait_moving(reader: Any, proc: subprocess.Popen[str]) -> bool:
-    """Watch the robot's /odom until it drives (or the drive process ended)."""
+def _wait_moving(reader: Any, proc: subprocess.Popen[str]) -> int | None:
+    """Watch the robot's /odom until it drives (or the drive process ended): the stamp
+    (ns) of the /odom that showed it moving, None if it never did."""
     take_samples(reader, idl.Odometry)  # what came before this drive
     deadline = time.monotonic() + PROCESS_TIMEOUT_S
     while time.monotonic() < deadline and proc.poll() is None:
         for odom in take_samples(reader, idl.Odometry):
             if abs(odom.twist.twist.linear.x) > MOVING_MPS:
-                return True
+                stamp = odom.header.stamp
+                return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
         time.sleep(0.02)
-    return False
+    return None
 
 
 def _finish(proc: subprocess.Popen[str]) -> tuple[int | None, str]:
@@ -156,13 +164,15 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
         lidar = ("drive", "--algorithm", "lidar", "--rows", "1", *dds)
         killed = _vinenav(*lidar)
         procs.append(killed)
-        rig.killed_moving = _wait_moving(odom, killed)
+        rig.moving_stamp_ns = _wait_moving(odom, killed)
+        rig.killed_moving = rig.moving_stamp_ns is not None
+        rig.kill_ns = time.time_ns()
         killed.kill()
         _finish(killed)
         time.sleep(1.5)  # the robot's command timeout acts alone
         terminated = _vinenav(*lidar)
         procs.append(terminated)
-        rig.terminated_moving = _wait_moving(odom, terminated)
+        rig.terminated_moving = _wait_moving(odom, terminated) is not None
         terminated.send_signal(signal.SIGTERM)
         rig.sigterm_code, rig.sigterm_stdout = _finish(terminated)
         time.sleep(1.0)
@@ -219,15 +229,24 @@ def test_hil_wire_names_and_types_are_humble_s(rig: Rig) -> None:
     assert {"/vinenav_drive", "/vinenav_robot"} <= rig.nodes
 
 
-def test_killed_drive_leaves_the_robot_stopped_by_its_command_timeout(rig: Rig) -> None:
+def test_killed_drive_leaves_the_robot_at_rest_within_half_a_second(rig: Rig) -> None:
     assert rig.killed_moving
-    stops = [s for s in rig.robot()["stops"] if s["by"] == "command timeout"]
-    assert stops, rig.robot()["stops"]
+    assert rig.moving_stamp_ns is not None
+    assert rig.kill_ns is not None
+    robot = rig.robot()
+    origin_ns = robot["stamp_origin_ns"]
+    # The first rest after the /odom that showed the robot moving (stamps: origin + t).
+    stops = [s for s in robot["stops"] if origin_ns + s["t_s"] * 1e9 > rig.moving_stamp_ns]
+    assert stops, robot["stops"]
     stop = stops[0]
-    # The robot's watchdog (0.25 s, as the Jackal's controller) zeroes the command...
-    assert stop["command_zeroed_after_s"] <= 0.5
-    # ...and the wheel speed loop (0.1 s lag) brings it below 1 cm/s about 0.4 s later.
-    assert stop["after_last_motion_command_s"] <= 0.25 + 0.5
+    assert stop["by"] == "command timeout"
+    # The robot's watchdog (4 periods of the 20 Hz controller) fires 0.2 s after the
+    # last command and brakes at 2.5 m/s²: at 0.5 m/s at rest 0.4 s after that command.
+    assert stop["command_zeroed_after_s"] <= 0.25
+    assert stop["after_last_motion_command_s"] <= 0.5
+    # At rest (< 1 cm/s, < 0.01 rad/s) within 0.5 s of the SIGKILL, on the system clock.
+    rest_after_kill_s = (origin_ns + stop["t_s"] * 1e9 - rig.kill_ns) / 1e9
+    assert rest_after_kill_s <= 0.5, stop
 
 
 def test_sigterm_drive_sends_zero_and_the_robot_stops_within_half_a_second(rig: Rig) -> None:

@@ -93,6 +93,76 @@ def test_command_timeout_stops_the_robot() -> None:
     assert not rig.sim.stopped
 
 
+def _silenced(rig: Rig, twist: Twist, silent_from_s: float, until_s: float) -> dict[float, Twist]:
+    """``twist`` at 20 Hz until ``silent_from_s`` (a stack killed), the true twist per step."""
+    log: dict[float, Twist] = {}
+
+    def command(t_s: float) -> None:
+        if t_s < silent_from_s - 1e-9:
+            rig.bus.publish("/cmd_vel", twist)
+
+    rig.executor.add_task("test.cmd", 20.0, command, priority=40)
+    rig.executor.add_task(
+        "test.log", 50.0, lambda t: log.__setitem__(round(t, 3), rig.sim.true_twist), priority=90
+    )
+    rig.executor.run_until(until_s)
+    return log
+
+
+def test_command_timeout_brakes_to_exact_rest_on_the_ramp() -> None:
+    # The last command at 1.95 s; the timeout (0.2 s) has passed at the physics step
+    # of 2.16 s, so the step (2.16, 2.18] is the first braked one: 0.5 m/s and
+    # 0.4 rad/s lose 2.5·0.02 = 0.05 m/s and 5·0.02 = 0.1 rad/s per step, so ω is 0
+    # from 2.24 s and v from 2.16 + 10·0.02 = 2.36 s: 0.41 s after the last command.
+    robot = RobotConfig()
+    assert (robot.cmd_timeout_s, robot.brake_decel_mps2, robot.brake_decel_radps2) == (
+        0.2,
+        2.5,
+        5.0,
+    )
+    log = _silenced(make_rig(), Twist(0.5, 0.4), 2.0, 3.0)
+    assert log[2.16].linear_x_mps == pytest.approx(0.5, abs=1e-6)
+    assert log[2.18].linear_x_mps == pytest.approx(0.45, abs=1e-6)
+    assert log[2.22].angular_z_radps == pytest.approx(0.1, abs=1e-6)
+    assert log[2.24].angular_z_radps == 0.0
+    assert log[2.34].linear_x_mps == pytest.approx(0.05, abs=1e-6)
+    for t in (2.36, 2.5, 3.0):
+        assert log[t] == Twist()  # exactly at rest, and it stays there
+
+
+def test_a_zero_command_is_not_braked_by_the_timeout() -> None:
+    # The stack said stop, then went silent: the timeout changes nothing, the lag
+    # of the speed loop goes on (v = 0.5·e^(−t/τ) after the zero at 1.0 s).
+    rig = make_rig()
+    log: dict[float, float] = {}
+
+    def command(t_s: float) -> None:
+        if t_s < 1.0 - 1e-9:
+            rig.bus.publish("/cmd_vel", Twist(0.5, 0.0))
+        elif t_s < 1.0 + 1e-9:
+            rig.bus.publish("/cmd_vel", Twist())
+
+    rig.executor.add_task("test.cmd", 20.0, command, priority=40)
+    rig.executor.add_task(
+        "test.log",
+        50.0,
+        lambda t: log.__setitem__(round(t, 3), rig.sim.true_twist.linear_x_mps),
+        priority=90,
+    )
+    rig.executor.run_until(2.0)
+    v1 = log[1.02]
+    for k in (10, 20, 40):  # 0.2, 0.4, 0.8 s after: beyond the timeout, still the lag
+        assert log[round(1.02 + 0.02 * k, 3)] == pytest.approx(v1 * math.exp(-0.2 * k), rel=1e-9)
+
+
+def test_braking_stays_within_the_controller_acceleration_limit() -> None:
+    # A base limited to 1 m/s² brakes at 1 m/s² (0.02 m/s per step), not at 2.5.
+    robot = RobotConfig(max_linear_accel_mps2=1.0, response_time_constant_s=0.0)
+    log = _silenced(make_rig(config=SimConfig(robot=robot)), Twist(0.5, 0.0), 2.0, 3.0)
+    assert log[2.16].linear_x_mps == pytest.approx(0.5, abs=1e-6)
+    assert log[2.18].linear_x_mps == pytest.approx(0.48, abs=1e-6)
+
+
 def test_disturbance_window_overrides_the_command() -> None:
     rig = make_rig()
     rig.sim.set_disturbances([DisturbanceWindow(1.0, 1.5, Twist(0.0, 1.0))])

@@ -3,7 +3,7 @@
 ::
 
     Simulator ──► Bus ──► /scan /odom /imu/data /gps/fix, /tf_static (base_link→laser), /clock
-    Simulator ◄── Bus ◄── /cmd_vel            (older than cmd_timeout_s: stop, as a Jackal)
+    Simulator ◄── Bus ◄── /cmd_vel            (older than cmd_timeout_s: brake to rest)
     RunProbe  ◄── Bus ◄── /navigation_mode /end_of_mission   (the record, ground truth)
 
 The simulator runs on wall time × ``time_scale`` (``PacedLoop``); its stamps are
@@ -240,10 +240,12 @@ class RobotSession:
         )
 
     def extras(self) -> dict[str, Any]:
-        """robot.json: the command log and the timing of the run (sim time)."""
+        """robot.json: the command log and the timing of the run (sim time; the stamps on
+        the wire are ``stamp_origin_ns`` + sim time, the system time at time scale 1)."""
         c = self.commands
         return {
             "time_scale": self.spec.time_scale,
+            "stamp_origin_ns": self.source.time_base.origin_ns,
             "t_s": self.clock.now_s,
             "mission_start_t_s": self.start_t_s,
             "end_of_mission_t_s": self.end_t_s,
@@ -254,6 +256,8 @@ class RobotSession:
                 "angular_z_radps": c.last.angular_z_radps,
             },
             "cmd_timeout_s": self.sim.config.robot.cmd_timeout_s,
+            "brake_decel_mps2": self.sim.config.robot.brake_decel_mps2,
+            "brake_decel_radps2": self.sim.config.robot.brake_decel_radps2,
             "stops": [
                 {
                     "t_s": e.t_s,

@@ -45,7 +45,25 @@ class RobotConfig(ConfigModel):
     )
     track_m: float = Field(0.376, gt=0.0, le=3.0, description="m, wheel track (Jackal 0.376)")
     cmd_timeout_s: float = Field(
-        0.25, ge=0.0, le=10.0, description="s, stop when /cmd_vel is older than this; 0 = never"
+        0.2,
+        ge=0.0,
+        le=10.0,
+        description="s, brake to rest when /cmd_vel is older than this: 4 periods of the "
+        "stack's 20 Hz controller (3 missed commands ride through); 0 = never",
+    )
+    brake_decel_mps2: float = Field(
+        2.5,
+        gt=0.0,
+        le=100.0,
+        description="m/s², the stop on a command timeout: |v| ramps to 0 at this rate, "
+        "at most max_linear_accel_mps2 (0.5 m/s in 0.2 s over 5 cm)",
+    )
+    brake_decel_radps2: float = Field(
+        5.0,
+        gt=0.0,
+        le=200.0,
+        description="rad/s², the same for |ω|, at most max_angular_accel_radps2 (0.94 m/s² "
+        "at the wheels on the 0.376 m track)",
     )
 
 

@@ -10,8 +10,10 @@ Tasks on the executor (docs/architecture.md, executor priorities)::
 
 The command applied over a physics step (t − dt, t] is the last ``/cmd_vel`` received
 before t (the stack publishes after the physics step of the same instant), unless
-older than ``cmd_timeout_s`` (then zero), or a :class:`DisturbanceWindow` is active
-(its twist replaces the command: the teleop scenario, §4.2.3). Contact of the
+a :class:`DisturbanceWindow` is active (its twist replaces the command: the teleop
+scenario, §4.2.3). A command older than ``cmd_timeout_s`` is none: the robot brakes
+to rest on its own ramp (:func:`~vinenav.sim.kinematics.brake_velocity`), as a base
+whose watchdog fired. Contact of the
 footprint with any circle is one :class:`CollisionEvent`; the robot stops and stays
 stopped. Ground truth (``ground_truth``, ``true_twist``, ``collisions``) is for the
 evaluation only and never published on the stack's topics. With
@@ -41,7 +43,7 @@ from vinenav.sim.config import SimConfig, resolve_sim_config
 from vinenav.sim.events import CollisionEvent, DisturbanceWindow, SimError
 from vinenav.sim.gnss import GnssModel
 from vinenav.sim.imu import ImuModel
-from vinenav.sim.kinematics import integrate_arc, step_velocity
+from vinenav.sim.kinematics import brake_velocity, integrate_arc, step_velocity
 from vinenav.sim.lidar import LidarCaster, beam_angles
 from vinenav.sim.odometry import WheelOdometry
 from vinenav.world.model import World
@@ -148,13 +150,28 @@ class Simulator:
         self._cmd = msg
         self._cmd_stamp_s = self.clock.now_s
 
-    def command_at(self, t_s: float) -> Twist:
-        """The command in force at ``t_s``: a disturbance, the last /cmd_vel, or zero."""
+    def _disturbance_at(self, t_s: float) -> Twist | None:
         for window in self._disturbances:
             if window.active(t_s):
                 return window.twist
+        return None
+
+    def _timed_out(self, t_s: float) -> bool:
         timeout = self.config.robot.cmd_timeout_s
-        if timeout > 0.0 and t_s - self._cmd_stamp_s > timeout + 1e-9:
+        return timeout > 0.0 and t_s - self._cmd_stamp_s > timeout + 1e-9
+
+    def braking(self, t_s: float) -> bool:
+        """True when the base's watchdog stops the robot at ``t_s``: no disturbance, and
+        the last /cmd_vel asked for motion and is older than ``cmd_timeout_s``. (After a
+        zero command the timeout changes nothing: the robot was already told to stop.)"""
+        return self._cmd != Twist() and self._disturbance_at(t_s) is None and self._timed_out(t_s)
+
+    def command_at(self, t_s: float) -> Twist:
+        """The command in force at ``t_s``: a disturbance, the last /cmd_vel, or zero."""
+        disturbance = self._disturbance_at(t_s)
+        if disturbance is not None:
+            return disturbance
+        if self._timed_out(t_s):
             return Twist()
         return self._cmd
 
@@ -177,9 +194,13 @@ class Simulator:
             self.odometry.update(0.0, 0.0, dt)
             self._publish_true_tf(now_s)
             return
-        cmd = self.command_at(last)
         v0, w0 = self.true_twist.linear_x_mps, self.true_twist.angular_z_radps
-        v, w = step_velocity(v0, w0, cmd.linear_x_mps, cmd.angular_z_radps, self.config.robot, dt)
+        robot = self.config.robot
+        if self.braking(last):
+            v, w = brake_velocity(v0, w0, robot, dt)
+        else:
+            cmd = self.command_at(last)
+            v, w = step_velocity(v0, w0, cmd.linear_x_mps, cmd.angular_z_radps, robot, dt)
         self.ground_truth = integrate_arc(self.ground_truth, v, w, dt)
         self.true_twist = Twist(v, w)
         self._accel = ((v - v0) / dt, v * w)

@@ -12,6 +12,7 @@ from typing import Any
 from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.campaign import (
     ALGORITHMS,
+    ENGINES,
     KNOWN_ALGORITHMS,
     KNOWN_SCENARIOS,
     SCENARIOS,
@@ -68,7 +69,22 @@ def register(subparsers: Any) -> None:
         "--jobs",
         type=int,
         default=os.cpu_count() or 1,
-        help="worker processes (default: CPU count; 1 runs inline)",
+        help="worker processes of the local pool or the local Dask cluster (default: CPU "
+        "count; 1 runs inline with --engine local; ignored with --address)",
+    )
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="local",
+        help="local: a process pool on this machine (default); dask: Dask distributed, a "
+        "local cluster or the scheduler at --address (docs/scale.md)",
+    )
+    p.add_argument(
+        "--address",
+        metavar="ADDR",
+        default=None,
+        help="with --engine dask: submit to this scheduler (tcp://host:8786) instead of "
+        "starting a local cluster; results land in --out on this machine",
     )
     p.add_argument("--out", default="campaign", help="campaign directory (default: campaign)")
     p.add_argument("--record", action="store_true", help="record a rosbag2/MCAP bag per run")
@@ -104,6 +120,8 @@ def _run(args: argparse.Namespace) -> int:
         seed_base=args.seed_base,
         world_files=worlds,
         jobs=args.jobs,
+        engine=args.engine,
+        address=args.address,
         record=args.record,
         rows=args.rows,
         speed_mps=args.speed,

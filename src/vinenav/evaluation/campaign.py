@@ -21,8 +21,9 @@ every run writes last and with write-then-rename) is deleted and the run redone.
 Every file is written to a temporary name and renamed, so Ctrl-C, a kill or a
 crashed worker loses no finished run and leaves no truncated file. A run that
 raises is a failed row, not a dead campaign (:mod:`~vinenav.evaluation.campaign_runs`);
-``retry_failed`` redoes failed rows. Runs execute inline (``jobs`` 1) or in worker
-processes (:mod:`~vinenav.evaluation.campaign_pool`).
+``retry_failed`` redoes failed rows. Runs execute on an engine
+(:mod:`~vinenav.evaluation.engine`): inline (``jobs`` 1), in local worker processes
+(default), or on Dask distributed (``engine="dask"``, a local cluster or ``address``).
 
 The per-run function is injectable (:class:`CampaignConfig` ``run_fn``): by
 default :func:`run_one_mission` (``vinenav.mission`` + ``evaluation.output``);
@@ -40,7 +41,6 @@ import yaml
 
 from vinenav.core.errors import VinenavError
 from vinenav.evaluation.atomic import atomic_write_json, atomic_write_text
-from vinenav.evaluation.campaign_pool import run_pool
 from vinenav.evaluation.campaign_progress import LineProgress, ProgressSink, RichProgress
 from vinenav.evaluation.campaign_runs import (
     BAG_DIR,
@@ -54,6 +54,7 @@ from vinenav.evaluation.campaign_runs import (
     read_complete_metrics,
     run_one_mission,
 )
+from vinenav.evaluation.engine import ENGINES, EngineError, check_engine, run_specs
 from vinenav.mission.spec import ALGORITHMS as KNOWN_ALGORITHMS
 from vinenav.mission.spec import SCENARIOS as KNOWN_SCENARIOS
 from vinenav.world import World, load_world
@@ -62,6 +63,7 @@ __all__ = [
     "ALGORITHMS",
     "BAG_DIR",
     "CAMPAIGN_FILE",
+    "ENGINES",
     "ERROR_FILE",
     "KNOWN_ALGORITHMS",
     "KNOWN_SCENARIOS",
@@ -106,6 +108,11 @@ class CampaignConfig:
     world_files: tuple[Path | None, ...] = (None,)
     """World YAML files; None = the built-in thesis world."""
     jobs: int = field(default_factory=lambda: os.cpu_count() or 1)
+    """Worker processes of the local pool, or of the local Dask cluster."""
+    engine: str = "local"
+    """``local`` (a process pool) or ``dask`` (:mod:`~vinenav.evaluation.engine`)."""
+    address: str | None = None
+    """A Dask scheduler to submit to; None = start a local cluster (``engine`` dask)."""
     record: bool = False
     rows: int | None = None
     speed_mps: float | None = None
@@ -121,8 +128,10 @@ class CampaignConfig:
         """Raise :class:`CampaignError` on an impossible campaign."""
         if self.runs < 1:
             raise CampaignError(f"--runs must be >= 1, got {self.runs}")
-        if self.jobs < 1:
-            raise CampaignError(f"--jobs must be >= 1, got {self.jobs}")
+        try:
+            check_engine(self.engine, self.address, self.jobs)
+        except EngineError as err:
+            raise CampaignError(str(err)) from err
         if self.seed_base < 0:
             raise CampaignError(f"--seed-base must be >= 0, got {self.seed_base}")
         for name, given, known in (
@@ -265,11 +274,10 @@ def run_campaign(cfg: CampaignConfig, *, progress: ProgressSink | None = None) -
     run_fn = cfg.run_fn or run_one_mission
     sink.start(len(specs), len(skipped))
     try:
-        if cfg.jobs == 1 or len(todo) <= 1:
-            for spec in todo:
-                tally.add(execute_run(run_fn, spec), sink)
-        else:
-            run_pool(run_fn, todo, cfg.jobs, lambda outcome: tally.add(outcome, sink))
+        for done in run_specs(
+            todo, engine=cfg.engine, address=cfg.address, jobs=cfg.jobs, run_fn=run_fn
+        ):
+            tally.add(done.outcome, sink)
     finally:
         sink.stop()
     outcomes = tuple(skipped) + tuple(tally.outcomes)

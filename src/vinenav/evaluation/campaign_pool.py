@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
@@ -33,8 +33,6 @@ from vinenav.evaluation.summary import METRICS_FILE
 #: s between a worker's checks that its parent still lives.
 PARENT_POLL_S = 0.5
 
-OutcomeSink = Callable[[RunOutcome], None]
-
 
 def _exit_with_parent(parent_pid: int) -> None:
     """Worker initializer: a daemon thread ends the worker once ``parent_pid`` is gone.
@@ -51,8 +49,14 @@ def _exit_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, name="vinenav-parent-watch", daemon=True).start()
 
 
-def run_pool(run_fn: RunFunction, todo: list[RunSpec], jobs: int, add: OutcomeSink) -> None:
-    """Run ``todo`` in ``jobs`` worker processes, handing each outcome to ``add``."""
+def pool_outcomes(
+    run_fn: RunFunction, todo: list[RunSpec], jobs: int
+) -> Iterator[tuple[RunSpec, RunOutcome]]:
+    """Run ``todo`` in ``jobs`` worker processes; yield (spec, outcome) as each run finishes.
+
+    Each run writes its own directory (``spec.run_dir``, ``metrics.json`` last). Closing
+    the iterator early (the consumer stopped, Ctrl-C) terminates the workers.
+    """
     broken: list[RunSpec] = []
     with _pool(min(jobs, len(todo))) as pool:
         futures: dict[Future[RunOutcome], RunSpec] = {
@@ -63,9 +67,11 @@ def run_pool(run_fn: RunFunction, todo: list[RunSpec], jobs: int, add: OutcomeSi
             finished, not_done = wait(not_done, return_when=FIRST_COMPLETED)
             for fut in finished:
                 try:
-                    add(fut.result())
+                    outcome = fut.result()
                 except BrokenProcessPool:
                     broken.append(futures[fut])
+                    continue
+                yield futures[fut], outcome
     # A dead worker fails every run the pool still held: rerun those one by one, each
     # in its own process, so only the run that kills its process becomes a failed row.
     for spec in sorted(broken, key=todo.index):
@@ -79,7 +85,7 @@ def run_pool(run_fn: RunFunction, todo: list[RunSpec], jobs: int, add: OutcomeSi
                     failed_row(spec, "worker_crashed", message),
                 )
                 outcome = RunOutcome(spec.label, False, "worker_crashed", message)
-        add(outcome)
+        yield spec, outcome
 
 
 @contextmanager

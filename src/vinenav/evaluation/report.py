@@ -74,14 +74,27 @@ def resolve_world(campaign_dir: Path, name: str, overrides: Mapping[str, World])
     return None
 
 
+def write_summary(
+    campaign_dir: Path | str, entries: Sequence[RunEntry] | None = None
+) -> tuple[Path, dict[str, Any]]:
+    """Write ``summary.json`` of the runs under ``campaign_dir`` (``entries`` if read
+    already); returns its path and content.
+
+    The same runs give the same bytes on every engine, but for each group's
+    ``wall_time_s`` statistics (the machine's time, not the run's).
+    """
+    root = Path(campaign_dir)
+    summary = summarize(load_runs(root) if entries is None else entries)
+    return atomic_write_json(root / SUMMARY_FILE, summary), summary
+
+
 def build_report(
     campaign_dir: Path | str, *, worlds: Sequence[World] = (), title: str | None = None
 ) -> ReportFiles:
     """Regenerate ``summary.json``, the figures and ``report.md`` in ``campaign_dir``."""
     root = Path(campaign_dir)
     entries = load_runs(root)
-    summary = summarize(entries)
-    summary_path = atomic_write_json(root / SUMMARY_FILE, summary)
+    summary_path, summary = write_summary(root, entries)
     runs_path = campaign_runs_table(root, entries)
     overrides = {w.name: w for w in worlds}
     fig_dir = root / FIGURES_DIR

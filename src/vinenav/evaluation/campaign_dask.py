@@ -68,6 +68,14 @@ if TYPE_CHECKING:
 CONNECT_TIMEOUT_S = 10.0
 #: Tries of a run whose worker died, before it is a ``worker_crashed`` row.
 ALLOWED_FAILURES = 1
+#: Settings of the local cluster: one retry; a worker that takes up to 2 min to start
+#: (a loaded machine spawning and importing); runs fail after 2 min without any worker
+#: (every worker dead and not coming back) instead of waiting forever.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+    "distributed.comm.timeouts.connect": "120s",
+    "distributed.scheduler.no-workers-timeout": "120s",
+}
 
 
 class DaskEngineError(VinenavError):
@@ -201,7 +209,7 @@ def dask_client(address: str | None, workers: int) -> Iterator[Client]:
             yield client
         return
     with (
-        dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}),
+        dask.config.set(LOCAL_CLUSTER_CONFIG),
         LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -220,7 +228,8 @@ def dask_outcomes(
     run_fn: RunFunction, todo: Sequence[RunSpec], *, address: str | None, workers: int
 ) -> Iterator[tuple[RunSpec, RunOutcome]]:
     """Run ``todo`` on Dask; yield each (spec, outcome) once its directory is written here."""
-    from distributed import KilledWorker, as_completed
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker, NoValidWorkerError
 
     inputs = _inputs(todo)
     identity = code_identity()
@@ -241,16 +250,23 @@ def dask_outcomes(
         try:
             for fut in as_completed(futures):
                 spec = futures.pop(fut)
-                yield spec, _collect(spec, fut, KilledWorker)
+                yield spec, _collect(spec, fut, KilledWorker, NoValidWorkerError)
         finally:
             if futures:  # interrupted: what is still queued never runs
                 client.cancel(list(futures))
 
 
-def _collect(spec: RunSpec, fut: Any, killed: type[BaseException]) -> RunOutcome:
+def _collect(
+    spec: RunSpec, fut: Any, killed: type[Exception], no_worker: type[Exception]
+) -> RunOutcome:
     run_dir = Path(spec.run_dir)
     try:
         result: RunFiles = fut.result()
+    except no_worker as err:
+        raise DaskEngineError(
+            f"{spec.label}: no Dask worker left to run it (the cluster's workers died and "
+            f"did not come back: {err})"
+        ) from err
     except killed:
         message = "the worker process died during this run (crash or killed)"
         atomic_write_json(run_dir / METRICS_FILE, failed_row(spec, "worker_crashed", message))

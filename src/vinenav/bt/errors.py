@@ -7,7 +7,7 @@ can print it as is (DESIGN.md §7: bad input → one line, exit 2).
 
 from __future__ import annotations
 
-from vinenav.core.errors import VinenavError
+from vinenav.core.errors import VinenavError, one_line
 
 
 class TreeError(VinenavError):
@@ -32,7 +32,7 @@ class TreeError(VinenavError):
         self.file = file
         self.line = line
         self.node_path = node_path
-        super().__init__(self._format())
+        super().__init__(one_line(self._format()))
 
     def _format(self) -> str:
         where = " ".join(self.file.split()) if self.file is not None else "<tree>"

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from vinenav import __version__
-from vinenav.core.errors import VinenavError
+from vinenav.core.errors import VinenavError, one_line
 
 #: Sub-command modules, in the order ``vinenav --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code: int = func(args)
     except VinenavError as err:
-        print(f"vinenav: error: {err}", file=sys.stderr)
+        print(f"vinenav: error: {one_line(str(err))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("vinenav: interrupted", file=sys.stderr)

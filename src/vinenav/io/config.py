@@ -18,13 +18,16 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from vinenav.core.errors import VinenavError
+from vinenav.core.errors import VinenavError, one_line
 
 M = TypeVar("M", bound="ConfigModel")
 
 
 class ConfigError(VinenavError):
-    """A configuration value or file is invalid."""
+    """A configuration value or file is invalid; the message is always one line."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(one_line(message))
 
 
 class ConfigModel(BaseModel):
@@ -65,8 +68,14 @@ def load_yaml(path: str | Path) -> Any:
         text = p.read_text(encoding="utf-8")
     except OSError as err:
         raise ConfigError(f"{p}: cannot read file: {err.strerror or err}") from err
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{p}: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from err
     try:
         return yaml.safe_load(text)
+    except RecursionError as err:  # PyYAML composes nested collections recursively
+        raise ConfigError(f"{p}: invalid YAML: collections nested too deep") from err
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""

@@ -23,6 +23,11 @@ from vinenav.io.config import ConfigModel
 
 #: Jackal footprint width (m), DESIGN.md §4; a corridor must be wider than this.
 JACKAL_WIDTH_M = 0.430
+#: The thinnest canopy band and the closest posts a wall can have (m): the layout places
+#: a canopy circle every 0.8 × thickness and a post every post spacing, so a 1e-300 m
+#: band or spacing would ask for more circles than there are numbers (issue 13 fuzzing).
+MIN_CANOPY_THICKNESS_M = 0.05
+MIN_POST_SPACING_M = 0.5
 
 
 class OriginConfig(ConfigModel):
@@ -56,13 +61,21 @@ class VineyardConfig(ConfigModel):
     )
     trunk_radius_m: float = Field(0.05, gt=0.0, le=0.5, description="m, trunk radius, 0.03–0.06")
     canopy_thickness_m: float = Field(
-        0.5, ge=0.0, le=5.0, description="m, canopy band thickness, 0.3–0.7 typical"
+        0.5,
+        ge=0.0,
+        le=5.0,
+        description=f"m, canopy band thickness, 0.3–0.7 typical; 0 = bare trunks, else "
+        f"≥ {MIN_CANOPY_THICKNESS_M}",
     )
     canopy_density: float = Field(
         0.6, ge=0.0, le=1.0, description="0 bare trunks … 1 solid wall (Fig. 3.2a gaps)"
     )
     post_spacing_m: float = Field(
-        5.0, ge=0.0, le=1000.0, description="m, distance between posts along a wall; 0 = no posts"
+        5.0,
+        ge=0.0,
+        le=1000.0,
+        description=f"m, distance between posts along a wall; 0 = no posts, else "
+        f"≥ {MIN_POST_SPACING_M}",
     )
     missing_plant_prob: float = Field(
         0.0, ge=0.0, le=1.0, description="probability that a plant (trunk and canopy) is absent"
@@ -82,6 +95,13 @@ class VineyardConfig(ConfigModel):
 
     @model_validator(mode="after")
     def _check_geometry(self) -> VineyardConfig:
+        for key, least in (
+            ("canopy_thickness_m", MIN_CANOPY_THICKNESS_M),
+            ("post_spacing_m", MIN_POST_SPACING_M),
+        ):
+            value = getattr(self, key)
+            if 0.0 < value < least:
+                raise ValueError(f"{key} {value} must be 0 (none) or at least {least} m")
         band_m = max(self.canopy_thickness_m, 2.0 * (self.trunk_radius_m + self.lateral_jitter_m))
         free_m = self.row_spacing_m - band_m
         if not free_m > JACKAL_WIDTH_M:

@@ -54,12 +54,13 @@ def test_degraded_gnss_ends_the_baselines_row_late_and_the_hybrids_on_time() -> 
 
 def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:
     # Standard: RTK everywhere, so the row end comes from the fix (0.1 m lead), closer
-    # to the true end than the LiDAR x_max test's (about 0.2 m for seed 0).
+    # to the true end than the LiDAR x_max test's (about 0.2 m for seed 0): within the
+    # lead, the fix's 0.02 m σ and one 10 Hz tick of travel at 0.5 m/s (0.05 m).
     result = run_timed(MissionSpec(algorithm="hybrid", scenario="standard", seed=0, rows=1))
     metrics = compute_metrics(result.record, result.world)
     assert metrics["success"] is True, metrics["failure_reason"]
     assert metrics["endrow"]["true_positives"] == 1
-    assert metrics["endrow"]["distance_error_m"]["max"] <= 0.12
+    assert metrics["endrow"]["distance_error_m"]["max"] <= 0.15
 
 
 def test_gnss_degraded_receiver_is_seeded_and_documented_defaults() -> None:

@@ -5,7 +5,11 @@ In row: one goal, eq. 3.3–3.4. End row: N goals on the circle of Fig. 3.7 over
 goals of §3.4.3 when ``extra_goals`` is set. The maths is in
 :mod:`vinenav.behaviors.goals`. The first turn's side is the tree's, or with
 ``first_turn="auto"`` the mission plan's (:func:`vinenav.behaviors.waypoints.first_turn_side`:
-toward the plan's second row).
+toward the plan's second row). With a :class:`~vinenav.behaviors.turns.TurnPlan`
+service (the mission's: headland, speed) the end-row goals are the headland turn of
+:mod:`vinenav.behaviors.turns` instead — as wide as the plan's row spacing, started
+just past the row end the robot sees and sized to fit the headland — framed by the
+same §3.4.3 entry goal; without one, the thesis' circle.
 """
 
 from __future__ import annotations
@@ -15,11 +19,20 @@ from typing import ClassVar
 
 from vinenav.behaviors.goals import (
     GoalComputationError,
+    RowAxes,
     endrow_goals,
     inrow_goal,
     row_axes,
     travel_sign,
     turn_is_left,
+)
+from vinenav.behaviors.turns import (
+    TurnPlan,
+    TurnShape,
+    headland_turn,
+    plan_spacing_m,
+    turn_shape,
+    wall_end_ahead_m,
 )
 from vinenav.behaviors.waypoints import (
     TurnSide,
@@ -31,6 +44,7 @@ from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
+from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 
@@ -60,7 +74,9 @@ class CustomGoalUpdaterAction(BtNode):
     computed once per turn (per ``row_ends`` value): a retried end
     row gets the same goals. Returns SUCCESS with the goals written; FAILURE without
     both row lines or TF.
-    Services: Bus, TfBuffer, optionally a :class:`WaypointList` (for ``auto``).
+    Services: Bus, TfBuffer, optionally a :class:`WaypointList` (for ``auto`` and the
+    turn width) and a :class:`TurnPlan` (then ``exit_distance_m`` is the longest exit
+    and ``theta_tot_deg`` is not used: a turn always ends turned back along the row).
     """
 
     PORTS: ClassVar[tuple[Port, ...]] = (
@@ -88,10 +104,45 @@ class CustomGoalUpdaterAction(BtNode):
         self._inrow_turn: int | None = None
         self._inrow_sign = 1
         plan = context.get(WaypointList)
+        self._plan = plan
+        self._turns = context.get(TurnPlan)
+        self.last_turn: TurnShape | None = None
         try:
             self._planned_turn: TurnSide = first_turn_side(plan) if plan else "left"
         except WaypointsError as err:
             raise self.error(f"first_turn auto: {err}") from err
+
+    def _headland_turn(
+        self, lines: RowLines, robot: Pose2D, axes: RowAxes, turn: int, first_left: bool
+    ) -> list[Pose2D]:
+        """The turn of :mod:`vinenav.behaviors.turns`, with the §3.4.3 entry goal."""
+        plan = self._turns
+        assert plan is not None
+        left = turn_is_left(turn, first_turn_left=first_left)
+        extra = bool(self.get_input("extra_goals"))
+        shape = turn_shape(
+            axes,
+            turn_left=left,
+            end_ahead_m=wall_end_ahead_m(lines, robot, axes, travel_sign(robot.yaw_rad)),
+            spacing_m=plan_spacing_m(self._plan, turn),
+            plan=plan,
+            max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
+        )
+        self.last_turn = shape
+        poses = headland_turn(
+            robot,
+            axes,
+            shape,
+            turn_left=left,
+            arc_goals=int(self.get_input("goals_number")),
+            goal_spacing_m=plan.config.goal_spacing_m,
+        )
+        entry = float(self.get_input("entry_distance_m")) if extra else 0.0
+        if entry > 0.0:
+            last = poses[-1]
+            c, s = math.cos(last.yaw_rad), math.sin(last.yaw_rad)
+            poses.append(Pose2D(last.x_m + entry * c, last.y_m + entry * s, last.yaw_rad))
+        return poses
 
     def update(self) -> Status:
         frame = str(self.get_input("frame_id"))
@@ -122,7 +173,7 @@ class CustomGoalUpdaterAction(BtNode):
             axes = row_axes(lines, robot, sign=self._inrow_sign if inrow else None)
             if inrow:
                 poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
-            else:
+            elif self._turns is None:
                 extra = bool(self.get_input("extra_goals"))
                 poses = endrow_goals(
                     robot,
@@ -133,6 +184,8 @@ class CustomGoalUpdaterAction(BtNode):
                     exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
                     entry_m=float(self.get_input("entry_distance_m")) if extra else 0.0,
                 )
+            else:
+                poses = self._headland_turn(lines, robot, axes, max(1, turn), first == "left")
         except GoalComputationError:
             return Status.FAILURE
         header = Header(self._clock.now_s, frame)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from pydantic import Field, model_validator
 
+from vinenav.behaviors.turns import TurnConfig
 from vinenav.io.config import ConfigModel
 
 
@@ -160,6 +161,11 @@ class MissionConfig(ConfigModel):
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",
+    )
+    turns: TurnConfig = Field(
+        default_factory=TurnConfig,
+        description="headland turns that fit the headland, and the controller's "
+        "speed-dependent look-ahead and slow-down (docs/decisions.md, issue 12 item 4)",
     )
 
     @model_validator(mode="after")

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from vinenav.behaviors import main_tree_path
+from vinenav.behaviors.turns import TurnPlan
 from vinenav.behaviors.waypoints import (
     GnssWaypoint,
     WaypointList,
@@ -39,6 +40,7 @@ from vinenav.mission.nodes import mission_registry
 from vinenav.mission.scenarios import degraded_gnss, start_config
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
+from vinenav.navigation.config import RegulatedPurePursuitConfig
 from vinenav.perception import PerceptionConfig
 from vinenav.sim import SimConfig, Simulator, resolve_sim_config
 from vinenav.world import World, WorldConfig
@@ -132,10 +134,47 @@ def row_navigator_config(
             "goal_checker": checker,
         }
     )
-    if speed_mps is None:
-        return cfg
-    controller = cfg.controller.model_copy(update={"desired_linear_vel": speed_mps})
-    return cfg.model_copy(update={"controller": controller})
+    speed = cfg.controller.desired_linear_vel if speed_mps is None else speed_mps
+    return cfg.model_copy(update={"controller": speed_controller(cfg.controller, mc, speed)})
+
+
+def speed_controller(
+    rpp: RegulatedPurePursuitConfig, mc: MissionConfig, speed_mps: float
+) -> RegulatedPurePursuitConfig:
+    """RPP at the commanded ``speed_mps``, its look-ahead and slow-down from that speed.
+
+    The look-ahead is ``speed × lookahead_time_s`` within [``lookahead_min_m``,
+    ``lookahead_max_m``], velocity-scaled (Nav2 ``use_velocity_scaled_lookahead_dist``)
+    once that exceeds the minimum, else fixed at the minimum (0.6 m at the default
+    0.5 m/s, Nav2's fixed value: the thesis runs are unchanged). The curvature
+    slow-down's radius is speed²/``lateral_accel_mps2`` (never below Nav2's 0.9 m):
+    the robot slows as the carrot enters an arc tighter than it can take at that
+    speed, i.e. before and in the headland turn (:class:`~vinenav.behaviors.turns.TurnConfig`).
+    """
+    turns = mc.turns
+    update: dict[str, object] = {
+        "desired_linear_vel": speed_mps,
+        "regulated_linear_scaling_min_radius": turns.min_turn_radius_m(speed_mps),
+        "lookahead_dist": turns.lookahead_min_m,
+        "min_lookahead_dist": turns.lookahead_min_m,
+        "max_lookahead_dist": turns.lookahead_max_m,
+        "lookahead_time": turns.lookahead_time_s,
+        "use_velocity_scaled_lookahead_dist": speed_mps * turns.lookahead_time_s
+        > turns.lookahead_min_m + 1e-9,
+    }
+    return rpp.model_copy(update=update)
+
+
+def turn_plan(spec: MissionSpec, world: World, navigator: NavigatorConfig) -> TurnPlan:
+    """The turns' service: the field's headland (the user's field, as the waypoints
+    are), the commanded speed and the footprint's half width."""
+    half_width = max(abs(y) for _x, y in navigator.local_costmap.footprint)
+    return TurnPlan(
+        config=spec.config.turns,
+        headland_m=world.config.vineyard.headland_m,
+        speed_mps=navigator.controller.desired_linear_vel,
+        half_width_m=half_width,
+    )
 
 
 def mission_perception_config(config: MissionConfig | None = None) -> PerceptionConfig:
@@ -240,8 +279,10 @@ class NavigationStack:
         rows: int,
         config: MissionConfig,
         tree_file: str | None = None,
+        turns: TurnPlan | None = None,
     ) -> None:
         self.bus = bus
+        self.turns = turns
         self.tf = tf
         self.clock = clock
         self.waypoints = waypoints
@@ -266,6 +307,7 @@ class NavigationStack:
             self.navigator,
             self.waypoints,
             mission_perception_config(self.config),
+            *((self.turns,) if self.turns is not None else ()),
         )
         self.tree.setup(context)
 
@@ -284,17 +326,19 @@ class MissionStack:
         self.sim = Simulator(
             world, self.bus, self.tf, self.clock, config=sim_config(spec, world), seed=spec.seed
         )
+        navigator = navigator_config(spec, world)
         self.stack = NavigationStack(
             self.bus,
             self.tf,
             self.clock,
             algorithm=spec.algorithm,
-            navigator=navigator_config(spec, world),
+            navigator=navigator,
             origin=world.origin,
             waypoints=mission_waypoints(world, rows),
             rows=rows,
             config=spec.config,
             tree_file=spec.tree_file,
+            turns=turn_plan(spec, world, navigator),
         )
         self.nav_frame = self.stack.nav_frame
         self.localization = self.stack.localization

@@ -192,8 +192,11 @@ class Navigator:
         if old is not None and self.tree is not None and source == self._tree_source:
             # Same NavBT: keep the tree (RoundRobin position, GoalUpdated's memory) but
             # re-enter it, so the new goals are planned at once instead of after the
-            # RateController period.
-            self.tree.halt()
+            # RateController period. The robot keeps its last command until the next
+            # cycle, as Nav2's controller server does when a new path preempts
+            # FollowPath: the halt's zero /cmd_vel would stop it at every new goal.
+            with self.core.commands_held():
+                self.tree.halt()
             old._finish(GoalStatus.CANCELED, 0, "preempted")
         else:
             if old is not None:

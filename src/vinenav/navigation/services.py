@@ -14,7 +14,8 @@ other packages provide by Nav2 name (``reinitialize_global_localization``).
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,6 +116,7 @@ class NavigationCore:
         #: Services by Nav2 name provided by other packages: ``name -> call() -> ok``.
         self.services: dict[str, Callable[[], bool]] = {}
         self._pose_window: deque[tuple[float, Pose2D]] = deque()
+        self._hold_commands = False
 
     # -- robot state -----------------------------------------------------------------
     def robot_pose(self, frame: str) -> Pose2D | None:
@@ -151,8 +153,19 @@ class NavigationCore:
         self.bus.publish("/cmd_vel", cmd)
 
     def stop_robot(self) -> None:
-        """Publish a zero ``/cmd_vel``."""
-        self.bus.publish("/cmd_vel", Twist())
+        """Publish a zero ``/cmd_vel`` (not while :meth:`commands_held`)."""
+        if not self._hold_commands:
+            self.bus.publish("/cmd_vel", Twist())
+
+    @contextmanager
+    def commands_held(self) -> Iterator[None]:
+        """No stop command inside: a preempted goal's halt leaves the last command in
+        force until the next controller cycle (Nav2 controller_server preemption)."""
+        self._hold_commands = True
+        try:
+            yield
+        finally:
+            self._hold_commands = False
 
     def plan(self, goals: FloatArray, start: Pose2D | None = None) -> Path:
         """Plan through (N, 3) goals in the global frame from ``start`` (default: robot)."""

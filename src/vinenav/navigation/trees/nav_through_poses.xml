@@ -4,6 +4,10 @@
   replanning and recovery", with controller/planner selectors, and IsStuck +
   DriveOnHeading as the fifth recovery of the round robin: when the robot has not
   left a 0.5 m circle for 10 s, it tries to drive 0.3 m straight ahead.
+  PrunePassedGoals drops the goals the robot passed on every tick (20 Hz), not only
+  when the RateController replans (every 3 s): a replan from the robot through a goal
+  it passed 0.8 m away sent it back along the end-row circle (loops at 0.5 m/s,
+  chattering at 1.0 m/s; docs/decisions.md, "Headland turns at any speed").
 -->
 <root BTCPP_format="4" main_tree_to_execute="NavigateThroughPoses">
   <BehaviorTree ID="NavigateThroughPoses">
@@ -11,6 +15,7 @@
       <PipelineSequence name="NavigateWithReplanning">
         <ControllerSelector selected_controller="{selected_controller}" default_controller="FollowPath" topic_name="controller_selector"/>
         <PlannerSelector selected_planner="{selected_planner}" default_planner="GridBased" topic_name="planner_selector"/>
+        <RemovePassedGoals name="PrunePassedGoals" input_goals="{goals}" output_goals="{goals}" radius="0.7"/>
         <RateController hz="0.333">
           <RecoveryNode number_of_retries="1" name="ComputePathThroughPoses">
             <ReactiveSequence>

@@ -1,0 +1,173 @@
+"""Headland turns that fit the headland (issue 12 item 4): the geometry, as pure functions.
+
+The oracles are the turn's defining properties in the row's axes, computed here from
+the inputs: the turn ends on the next row's centre line (one plan spacing to the side
+of the row centre) turned back along the row; its farthest point beyond the row end
+stays ``headland_margin_m`` (plus the speed's overshoot) inside the headland; a half
+circle keeps every goal at radius D/2 from its centre.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import pytest
+
+from vinenav.behaviors.goals import RowAxes
+from vinenav.behaviors.turns import (
+    TurnConfig,
+    TurnPlan,
+    headland_turn,
+    plan_spacing_m,
+    turn_shape,
+)
+from vinenav.behaviors.waypoints import GnssWaypoint, WaypointList
+from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
+from vinenav.core.geometry import Pose2D, wrap_angle
+
+CFG = TurnConfig()
+ROBOT = Pose2D(10.0, 0.0, 0.0)  # in its row's centre, heading +x; the row ends 0.5 m ahead
+AXES = RowAxes(heading_rad=0.0, d0_m=1.15, d1_m=1.15)  # the thesis' 2.3 m corridor
+END_AHEAD_M = 0.5
+
+
+def _plan(headland_m: float | None, speed_mps: float = 0.5) -> TurnPlan:
+    return TurnPlan(CFG, headland_m, speed_mps, half_width_m=0.2159)
+
+
+def _goals(
+    spacing_m: float | None, headland_m: float | None, *, left: bool = True, speed: float = 0.5
+) -> list[Pose2D]:
+    shape = turn_shape(
+        AXES,
+        turn_left=left,
+        end_ahead_m=END_AHEAD_M,
+        spacing_m=spacing_m,
+        plan=_plan(headland_m, speed),
+        max_exit_m=1.0,
+    )
+    return headland_turn(ROBOT, AXES, shape, turn_left=left, arc_goals=6, goal_spacing_m=0.6)
+
+
+def _beyond_end_m(goals: list[Pose2D]) -> float:
+    """Farthest goal beyond the row end: the walls seen end ``wall_overhang_m`` past it."""
+    return max(g.x_m for g in goals) - (ROBOT.x_m + END_AHEAD_M - CFG.wall_overhang_m)
+
+
+@pytest.mark.parametrize("left", [True, False])
+def test_a_half_circle_that_fits_ends_on_the_next_row_centre(left: bool) -> None:
+    goals = _goals(2.8, 5.0, left=left)
+    side = 1.0 if left else -1.0
+    last = goals[-1]
+    assert last.y_m == pytest.approx(side * 2.8)
+    assert abs(wrap_angle(last.yaw_rad - math.pi)) < 1e-9
+    exit_x = ROBOT.x_m + END_AHEAD_M + CFG.clearance_m
+    assert (goals[0].x_m, goals[0].y_m, goals[0].yaw_rad) == pytest.approx((exit_x, 0.0, 0.0))
+    # every circle goal at D/2 from the centre (exit_x, ±1.4): the thesis' circle, wider
+    for g in goals[1:]:
+        assert math.hypot(g.x_m - exit_x, g.y_m - side * 1.4) == pytest.approx(1.4)
+    assert len(goals) == 7
+
+
+def test_the_turn_width_corrects_the_robots_offset_from_the_row_centre() -> None:
+    # 0.2 m left of the centre (d0 = 0.95): a left turn is 0.2 m narrower
+    axes = RowAxes(0.0, 0.95, 1.35)
+    shape = turn_shape(
+        axes, turn_left=True, end_ahead_m=0.5, spacing_m=2.8, plan=_plan(5.0), max_exit_m=1.0
+    )
+    assert shape.width_m == pytest.approx(2.6)
+
+
+def test_without_a_plan_spacing_the_turn_is_the_thesis_circle() -> None:
+    goals = _goals(None, 5.0)
+    assert goals[-1].y_m == pytest.approx(2 * AXES.d0_m)
+
+
+@pytest.mark.parametrize("spacing_m", [2.0, 4.0])  # narrower than the corridor, far wider
+def test_a_plan_spacing_the_corridor_contradicts_is_not_trusted(spacing_m: float) -> None:
+    assert _goals(spacing_m, 5.0)[-1].y_m == pytest.approx(2 * AXES.d0_m)
+
+
+@pytest.mark.parametrize(("headland_m", "speed"), [(2.5, 1.5), (2.2, 0.5), (1.9, 1.0)])
+def test_a_circle_that_does_not_fit_becomes_two_quarter_arcs_that_do(
+    headland_m: float, speed: float
+) -> None:
+    # 3.2 m rows: the half circle would reach 0.35 + 1.6 m beyond the row end
+    goals = _goals(3.2, headland_m, speed=speed)
+    limit = headland_m - CFG.headland_margin_m - speed * CFG.overshoot_s
+    assert _beyond_end_m(goals) <= limit + 1e-9
+    assert _beyond_end_m(goals) > limit - 1e-6  # the largest arc that fits
+    assert goals[-1].y_m == pytest.approx(3.2)
+    assert abs(wrap_angle(goals[-1].yaw_rad - math.pi)) < 1e-9
+    # goals go only sideways or back along the row after the farthest point
+    far = max(range(len(goals)), key=lambda i: goals[i].x_m)
+    assert all(b.x_m <= a.x_m + 1e-9 for a, b in itertools.pairwise(goals[far:]))
+
+
+def test_no_room_for_an_arc_turns_in_place_at_both_corners() -> None:
+    # 1.2 m leave 0.75 m for the turn at 0.5 m/s: an arc would be 0.4 m < min_arc_radius_m.
+    # Turning in place needs the robot to cross the row end sideways after pure pursuit
+    # cut the corner, the most compact turn there is (0.99 m here).
+    goals = _goals(2.8, 1.2)
+    xs = {round(g.x_m, 9) for g in goals}
+    assert len(xs) == 1  # the robot drives out, turns, crosses at one x, turns again
+    corner = CFG.clearance_m + 0.2159 + CFG.lookahead_m(0.5) / math.sqrt(2.0)
+    assert _beyond_end_m(goals) == pytest.approx(corner + CFG.wall_overhang_m)
+    assert goals[-1].y_m == pytest.approx(2.8)
+    assert abs(wrap_angle(goals[-1].yaw_rad - math.pi)) < 1e-9
+    sideways = goals[1:-1]
+    assert sideways
+    assert all(abs(wrap_angle(g.yaw_rad - math.pi / 2)) < 1e-9 for g in sideways)
+    steps = [b.y_m - a.y_m for a, b in itertools.pairwise(goals[1:])]
+    assert max(steps) <= CFG.goal_spacing_m + 1e-9
+
+
+def test_the_baseline_circle_starts_where_the_robot_is() -> None:
+    shape = turn_shape(
+        AXES, turn_left=True, end_ahead_m=0.3, spacing_m=2.8, plan=_plan(5.0), max_exit_m=0.0
+    )
+    assert shape.exit_m == 0.0
+    goals = headland_turn(ROBOT, AXES, shape, turn_left=True, arc_goals=6, goal_spacing_m=0.6)
+    assert len(goals) == 6
+    last = goals[-1]
+    assert (last.x_m, last.y_m) == pytest.approx((ROBOT.x_m, 2.8))
+    assert abs(wrap_angle(last.yaw_rad - math.pi)) < 1e-9
+
+
+def test_a_wall_seen_running_on_does_not_push_the_turn_out() -> None:
+    # an aligned neighbouring block: the lines run on 6 m; the row end is trusted 0.6 m
+    shape = turn_shape(
+        AXES, turn_left=True, end_ahead_m=6.0, spacing_m=2.8, plan=_plan(5.0), max_exit_m=1.0
+    )
+    assert shape.exit_m == pytest.approx(min(1.0, CFG.row_end_ahead_max_m + CFG.clearance_m))
+
+
+def test_the_plan_spacing_is_the_exit_to_next_entry_distance() -> None:
+    origin = GeodeticPoint(45.0, 7.6, 240.0)
+
+    def wp(row: int, kind: str, x: float, y: float) -> GnssWaypoint:
+        p = enu_to_geodetic(origin, x, y)
+        return GnssWaypoint(row, kind, p.latitude_deg, p.longitude_deg)  # type: ignore[arg-type]
+
+    plan = WaypointList(
+        (
+            wp(1, "start", 0.0, 0.0),
+            wp(1, "end", 20.0, 0.0),
+            wp(2, "start", 20.0, 2.8),
+            wp(2, "end", 0.0, 2.8),
+            wp(3, "start", 0.0, 5.9),
+            wp(3, "end", 20.0, 5.9),
+        )
+    )
+    assert plan_spacing_m(plan, 1) == pytest.approx(2.8, abs=1e-3)
+    assert plan_spacing_m(plan, 2) == pytest.approx(3.1, abs=1e-3)
+    assert plan_spacing_m(plan, 3) is None
+    assert plan_spacing_m(None, 1) is None
+
+
+def test_speed_sets_the_look_ahead_and_the_curvature_slow_down() -> None:
+    assert CFG.lookahead_m(0.5) == pytest.approx(0.6)
+    assert CFG.lookahead_m(1.5) == pytest.approx(CFG.lookahead_max_m)
+    assert CFG.min_turn_radius_m(0.5) == pytest.approx(0.9)
+    assert CFG.min_turn_radius_m(1.5) == pytest.approx(1.5**2 / CFG.lateral_accel_mps2)

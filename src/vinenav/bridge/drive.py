@@ -42,7 +42,7 @@ from vinenav.core.tf import TfBuffer
 from vinenav.io.config import ConfigError, load_yaml
 from vinenav.mission.record import EndedBy
 from vinenav.mission.runner import BT_TRACE_TOPIC, MODE_TOPIC, trace_json
-from vinenav.mission.stack import NavigationStack, row_navigator_config
+from vinenav.mission.stack import NavigationStack, row_navigator_config, turn_plan
 
 #: What the stack publishes for the robot side and viewers (besides /cmd_vel and TF).
 STACK_TOPICS = (
@@ -183,17 +183,20 @@ class DriveSession:
             SimTime(transport.reader("/clock")) if spec.use_sim_time else WallTime()
         )
         self.link = BusLink(transport, Codec(self.source.time_base), self.bus, self.tf)
+        navigator = row_navigator_config(spec.config, self.plan.window, spec.speed_mps)
         self.stack = NavigationStack(
             self.bus,
             self.tf,
             self.clock,
             algorithm=spec.algorithm,
-            navigator=row_navigator_config(spec.config, self.plan.window, spec.speed_mps),
+            navigator=navigator,
             origin=self.plan.origin,
             waypoints=self.plan.waypoints,
             rows=self.plan.rows,
             config=spec.config,
             tree_file=spec.tree_file,
+            # the turns as wide as the waypoints' row spacing; the headland is unknown
+            turns=turn_plan(spec.config, None, navigator),
         )
         self.watchdog = SensorWatchdog(watched_sensors(spec))
         self.gate = CommandGate(lambda cmd: self.link.send("/cmd_vel", cmd), dry_run=spec.dry_run)

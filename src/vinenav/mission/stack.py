@@ -165,13 +165,13 @@ def speed_controller(
     return rpp.model_copy(update=update)
 
 
-def turn_plan(spec: MissionSpec, world: World, navigator: NavigatorConfig) -> TurnPlan:
+def turn_plan(mc: MissionConfig, headland_m: float | None, navigator: NavigatorConfig) -> TurnPlan:
     """The turns' service: the field's headland (the user's field, as the waypoints
-    are), the commanded speed and the footprint's half width."""
+    are; None: unknown), the commanded speed and the footprint's half width."""
     half_width = max(abs(y) for _x, y in navigator.local_costmap.footprint)
     return TurnPlan(
-        config=spec.config.turns,
-        headland_m=world.config.vineyard.headland_m,
+        config=mc.turns,
+        headland_m=headland_m,
         speed_mps=navigator.controller.desired_linear_vel,
         half_width_m=half_width,
     )
@@ -338,7 +338,7 @@ class MissionStack:
             rows=rows,
             config=spec.config,
             tree_file=spec.tree_file,
-            turns=turn_plan(spec, world, navigator),
+            turns=turn_plan(spec.config, world.config.vineyard.headland_m, navigator),
         )
         self.nav_frame = self.stack.nav_frame
         self.localization = self.stack.localization

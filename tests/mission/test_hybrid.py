@@ -34,10 +34,13 @@ def test_hybrid_under_degraded_gnss_covers_the_field(
     assert metrics["center_deviation_m"]["mean"] <= 0.25
 
 
-def test_degraded_gnss_ends_the_baselines_row_late_and_the_hybrids_on_time() -> None:
+def test_degraded_gnss_ends_the_baselines_row_off_the_end_and_the_hybrids_on_time() -> None:
     # The biased, noisy fix reaches (or passes, GPSChecker's pass_radius_m) the end
-    # waypoint away from the true end: the baseline ends the row late; the hybrid,
-    # whose fix is not trustworthy under the canopy, ends it by the LiDAR's headland.
+    # waypoint away from the true end: the baseline ends the row early or late (which
+    # one depends on when a fix with σ ≈ 1 m falls within the radius: seed 0 ended late
+    # before the turns change, 0.5 m early after it, as the robot no longer stops at
+    # each in-row goal update); the hybrid, whose fix is not trustworthy under the
+    # canopy, ends it by the LiDAR's headland.
     errors = {}
     for algorithm in ("gnss", "hybrid"):
         spec = MissionSpec(
@@ -47,9 +50,9 @@ def test_degraded_gnss_ends_the_baselines_row_late_and_the_hybrids_on_time() -> 
         endrow = compute_metrics(result.record, result.world)["endrow"]
         assert endrow["true_positives"] + endrow["false_positives"] == 1, endrow
         errors[algorithm] = endrow["signed_error_m"]["max"]
-    assert errors["gnss"] > 0.4  # late: beyond the 0.3 m radius of the true end
+    assert abs(errors["gnss"]) > 0.4  # beyond the 0.3 m radius of the true end
     assert abs(errors["hybrid"]) < 0.3
-    assert abs(errors["hybrid"]) < 0.5 * errors["gnss"]
+    assert abs(errors["hybrid"]) < 0.5 * abs(errors["gnss"])
 
 
 def test_hybrid_ends_rows_on_gnss_when_the_fix_is_rtk() -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from pydantic import Field, model_validator
 
+from vinenav.behaviors.turns import TurnConfig
 from vinenav.io.config import ConfigModel
 from vinenav.sim.faults import FaultsConfig
 
@@ -178,6 +179,11 @@ class MissionConfig(ConfigModel):
     faults: FaultsConfig = Field(
         default_factory=FaultsConfig,
         description="every fault's places, timing and size (MissionSpec.faults, docs/faults.md)",
+    )
+    turns: TurnConfig = Field(
+        default_factory=TurnConfig,
+        description="headland turns that fit the headland, and the controller's "
+        "speed-dependent look-ahead and slow-down (docs/decisions.md, issue 12 item 4)",
     )
 
     @model_validator(mode="after")

@@ -58,3 +58,16 @@ def test_parameter_tables_equal_the_instantiated_defaults() -> None:
         if title == "Navigation":
             assert rows["global_costmap.global_frame"] == "'map'"
             assert rows["global_costmap.rolling_window"] == "False"
+
+
+def test_the_failure_reason_table_lists_every_reason_a_run_can_end_with() -> None:
+    from vinenav.evaluation.metrics import FAILURE_REASONS
+    from vinenav.mission.record import EndedBy
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    table = text.split("| `failure_reason` |", 1)[1].split("\n\n", 1)[0]
+    listed = re.findall(r"^\| `([a-z_]+)`(?:, `([a-z_]+)`)? \|", table, flags=re.MULTILINE)
+    names = {name for row in listed for name in row if name}
+    assert names == set(FAILURE_REASONS)
+    # Every way a mission ends, but completing it, is a reason of its own.
+    assert {e.value for e in EndedBy} - {"mission_complete"} <= set(FAILURE_REASONS)

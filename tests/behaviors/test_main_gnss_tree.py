@@ -57,6 +57,7 @@ class _World:
             ("gps_check", True),
             ("first_tf", True),
             ("goal_reached", False),
+            ("geofence_headland_m", 5.0),
         ):
             self.tree.blackboard.set(key, value)
         ctx = BtContext.of(

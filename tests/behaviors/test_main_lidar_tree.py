@@ -41,6 +41,7 @@ class _World:
             ("settling", True),
             ("first_tf", True),
             ("goal_reached", False),
+            ("max_row_length_m", 200.0),
         ):
             self.tree.blackboard.set(key, value)
         ctx = BtContext.of(

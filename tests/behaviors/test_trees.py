@@ -13,17 +13,42 @@ from vinenav.mission.nodes import mission_registry
     ("algorithm", "first_children"),
     [
         # Fig. 3.8: end of mission, GPS check, clustering, Nav; and the `row` frame the
-        # lines are fitted in (docs/decisions.md, "Row lines at any heading").
-        ("gnss", ["EndOfMission", "GPSCheck", "FirstRowFrame", "Clustering", "Nav"]),
-        # Fig. 3.12: (down counter) end of mission, First TF, clustering, Settling, Nav.
+        # lines are fitted in (docs/decisions.md, "Row lines at any heading"); issue 12's
+        # safety layer before the clustering: the geofence.
+        (
+            "gnss",
+            ["EndOfMission", "GPSCheck", "FirstRowFrame", "Geofence", "Clustering", "Nav"],
+        ),
+        # Fig. 3.12: (down counter) end of mission, First TF, clustering, Settling, Nav;
+        # the safety layer: the lost-row watchdogs.
         (
             "lidar",
-            ["EndRowDownCounter", "EndOfMission", "FirstTF", "Clustering", "Settling", "Nav"],
+            [
+                "EndRowDownCounter",
+                "EndOfMission",
+                "FirstTF",
+                "WallsInSight",
+                "WithinRowLength",
+                "Clustering",
+                "Settling",
+                "Nav",
+            ],
         ),
-        # Chapter 5's fusion: the position agnostic root, GNSS only inside InRow.
+        # Chapter 5's fusion: the position agnostic root, GNSS only inside InRow and in
+        # the geofence.
         (
             "hybrid",
-            ["EndRowDownCounter", "EndOfMission", "FirstTF", "Clustering", "Settling", "Nav"],
+            [
+                "EndRowDownCounter",
+                "EndOfMission",
+                "FirstTF",
+                "WallsInSight",
+                "WithinRowLength",
+                "Geofence",
+                "Clustering",
+                "Settling",
+                "Nav",
+            ],
         ),
     ],
 )

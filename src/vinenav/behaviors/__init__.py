@@ -15,7 +15,17 @@ node                               kind        what it does
 ``RosTopicCondition``              Condition   a Bool topic as status
 ``GnssFixTrustworthyCondition``    Condition   fix status, σ and age good enough (Ch. 5)
 ``GnssEndOfRowAction``             Action      end of row from the fix, along the row (Ch. 5)
+``RowInSightCondition``            Condition   a wall seen in-row within ``timeout_s``, else
+                                               ``lost_row`` (issue 12)
+``RowLengthCondition``             Condition   in-row displacement ≤ ``max_row_length_m``,
+                                               else ``lost_row`` (issue 12)
+``InsideGeofenceCondition``        Condition   a trustworthy fix stays inside the outline
+                                               grown by the headland, else ``geofence``
 =================================  ==========  =============================================
+
+The last three are the safety layer (:mod:`~vinenav.behaviors.safety`,
+:mod:`~vinenav.behaviors.geofence`): a stopping node publishes its reason on
+``/safety_stop`` and fails, and the mission ends the run with the robot at rest.
 
 Trees (package data, BT.CPP v4 XML): ``trees/main_gnss.xml`` (baseline, Fig.
 3.8–3.10), ``trees/main_lidar.xml`` (position agnostic, Fig. 3.12–3.14) and
@@ -32,11 +42,19 @@ from pathlib import Path
 from vinenav.behaviors.blackboard_nodes import BlackboardBoolCondition, SetBlackboardBoolAction
 from vinenav.behaviors.clustering import ClusteringNodeAction
 from vinenav.behaviors.fixed_frame import FixedFramePubNodeAction
+from vinenav.behaviors.geofence import FieldOutline, InsideGeofenceCondition
 from vinenav.behaviors.gnss_fusion import GnssEndOfRowAction, GnssFixTrustworthyCondition
 from vinenav.behaviors.goal_updater import CustomGoalUpdaterAction
 from vinenav.behaviors.gps_checker import GPSCheckerNodeAction
 from vinenav.behaviors.nav2_client import Nav2ClientAction
 from vinenav.behaviors.row_lines import RowLinesNodeAction
+from vinenav.behaviors.safety import (
+    SAFETY_REASONS,
+    SAFETY_STOP_TOPIC,
+    RowInSightCondition,
+    RowLengthCondition,
+    SafetyStop,
+)
 from vinenav.behaviors.services import GoalHandleLike, NavigationClient
 from vinenav.behaviors.topic_nodes import (
     END_OF_MISSION_TOPIC,
@@ -67,6 +85,9 @@ NODE_CLASSES: tuple[type[BtNode], ...] = (
     RowsDownCounterAction,
     GnssFixTrustworthyCondition,
     GnssEndOfRowAction,
+    RowInSightCondition,
+    RowLengthCondition,
+    InsideGeofenceCondition,
 )
 
 #: Algorithm name → main tree file name.
@@ -95,20 +116,27 @@ __all__ = [
     "END_OF_MISSION_TOPIC",
     "MAIN_TREES",
     "NODE_CLASSES",
+    "SAFETY_REASONS",
+    "SAFETY_STOP_TOPIC",
     "BlackboardBoolCondition",
     "ClusteringNodeAction",
     "CustomGoalUpdaterAction",
+    "FieldOutline",
     "FixedFramePubNodeAction",
     "GPSCheckerNodeAction",
     "GnssEndOfRowAction",
     "GnssFixTrustworthyCondition",
     "GnssWaypoint",
     "GoalHandleLike",
+    "InsideGeofenceCondition",
     "Nav2ClientAction",
     "NavigationClient",
     "RosTopicCondition",
+    "RowInSightCondition",
+    "RowLengthCondition",
     "RowLinesNodeAction",
     "RowsDownCounterAction",
+    "SafetyStop",
     "SetBlackboardBoolAction",
     "WaypointList",
     "WaypointsError",

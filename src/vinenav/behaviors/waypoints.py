@@ -172,3 +172,9 @@ def row_chords_m(waypoints: WaypointList) -> list[float]:
                 haversine_m(s.latitude_deg, s.longitude_deg, w.latitude_deg, w.longitude_deg)
             )
     return out
+
+
+def longest_row_m(waypoints: WaypointList) -> float | None:
+    """The longest row of the plan (m, :func:`row_chords_m`); None when no row has both
+    a ``start`` and an ``end`` waypoint."""
+    return max(row_chords_m(waypoints), default=None)

@@ -24,7 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from vinenav.behaviors import END_OF_MISSION_TOPIC
+from vinenav.behaviors import END_OF_MISSION_TOPIC, SAFETY_STOP_TOPIC, SafetyStop
 from vinenav.behaviors.waypoints import WaypointList, load_waypoints
 from vinenav.bridge.codec import Codec
 from vinenav.bridge.config import DriveSpec
@@ -207,6 +207,8 @@ class DriveSession:
         own = ["local", *(("base_link", "odom") if spec.publish_tf else ())]
         self.link.forward_tf(own)
         self.bus.subscribe("/cmd_vel", self.gate.command)
+        self._safety_stop: SafetyStop | None = None
+        self.bus.subscribe(SAFETY_STOP_TOPIC, self._on_safety_stop)
         self.loop = PacedLoop(
             self.executor, self.clock, self.source, period_s=spec.bridge.loop_period_s
         )
@@ -223,6 +225,9 @@ class DriveSession:
         self._stops = 0
 
     # ------------------------------------------------------------------ control
+
+    def _on_safety_stop(self, msg: String) -> None:
+        self._safety_stop = SafetyStop.parse(msg)
 
     def _on_receive(self, topic: str, msg: object) -> None:
         header = getattr(msg, "header", None)
@@ -299,6 +304,13 @@ class DriveSession:
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
         if status is Status.FAILURE and end is not None and end.data:
             self.ended_by = EndedBy.MISSION_COMPLETE
+        elif status is Status.FAILURE and self._safety_stop is not None:
+            # The safety layer stopped the robot (behaviors.safety): the drive ends,
+            # holding /cmd_vel at zero (_finish).
+            stop = self._safety_stop
+            self.ended_by = EndedBy(stop.reason)
+            self.error = f"safety stop at {stop.node_path}: {stop.detail}"
+        self._safety_stop = None
 
     def _check(self, now_s: float) -> None:
         silent = self.watchdog.silent(now_s)

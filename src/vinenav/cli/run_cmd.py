@@ -47,6 +47,19 @@ def register(subparsers: Any) -> None:
     p.add_argument("--speed", type=float, metavar="M_S", help="desired speed, m/s (default 0.5)")
     p.add_argument("--tree", metavar="FILE", help="main BT XML (default: packaged main tree)")
     p.add_argument(
+        "--waypoints",
+        metavar="FILE",
+        help="the plan (YAML of vinenav world waypoints) the stack reads: GNSS row ends, "
+        "geofence, max row length (default: the world's own)",
+    )
+    p.add_argument(
+        "--max-row-length-m",
+        type=float,
+        metavar="M",
+        help="stop as lost_row when no end of row came this far from the row's entry "
+        "(default: the plan's longest row + 1 m)",
+    )
+    p.add_argument(
         "--out",
         metavar="DIR",
         help="output directory (default: runs/<algorithm>-<scenario>-<seed>)",
@@ -78,7 +91,10 @@ def _spec(args: argparse.Namespace, out_dir: Path) -> MissionSpec:
         "tree_file": args.tree,
         "timeout_s": args.timeout_s,
         "record_dir": str(out_dir / "bag") if args.record else None,
+        "waypoints_file": args.waypoints,
     }
+    if args.max_row_length_m is not None:
+        data["config"] = {"max_row_length_m": args.max_row_length_m}
     return parse_config(MissionSpec, data, source="vinenav run")
 
 

@@ -21,8 +21,9 @@ vineyard"):
 - success: every target row covered, in order, inside the allowed area, no
   collision, and the mission ended by its own condition. Otherwise
   ``failure_reason`` is the first that applies of: ``collision`` / ``left_field`` /
-  ``wrong_row`` (whichever happened first), ``error``, ``timeout``,
-  ``world_has_fewer_rows``, ``incomplete_coverage``.
+  ``wrong_row`` (whichever happened first), ``lost_row`` / ``geofence`` (the main
+  tree's safety layer stopped the robot; ``failure_at`` is where it came to rest),
+  ``error``, ``timeout``, ``world_has_fewer_rows``, ``incomplete_coverage``.
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ FAILURE_REASONS: tuple[str, ...] = (
     "collision",
     "left_field",
     "wrong_row",
+    "lost_row",
+    "geofence",
     "error",
     "timeout",
     "world_has_fewer_rows",
@@ -161,6 +164,9 @@ def _failure(
         return violation.kind, where
     if record.ended_by in (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW):
         return str(record.ended_by.value), None
+    if record.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE) and len(xy):
+        rest = {"t_s": float(record.t_s[-1]), "x_m": float(xy[-1, 0]), "y_m": float(xy[-1, 1])}
+        return str(record.ended_by.value), rest
     if record.ended_by is not EndedBy.MISSION_COMPLETE:
         return str(record.ended_by.value), None
     if len(targets) < record.rows_target:

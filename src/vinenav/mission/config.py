@@ -162,6 +162,51 @@ class MissionConfig(ConfigModel):
         description="clustering: when EM splits one wall in two (a wall with missing plants "
         "beside a full one), each side of the robot is its wall; off = the thesis' EM alone",
     )
+    max_row_length_m: float | None = Field(
+        None,
+        gt=0.0,
+        le=10_000.0,
+        description="m, position agnostic stops (lost_row) when no end of row came this far "
+        "from the row's entry (RowLengthCondition); None = the plan's longest row plus "
+        "row_length_margin_m, or fallback_max_row_length_m without a plan",
+    )
+    row_length_margin_m: float = Field(
+        2.0,
+        ge=0.0,
+        le=100.0,
+        description="m, 0–100, added to the plan's longest row for max_row_length_m: a row "
+        "begins where the end-row trajectory ends (up to 0.5 m outside it) and its end comes "
+        "0.2–0.4 m early; the odometry's error over a row is centimetres",
+    )
+    fallback_max_row_length_m: float = Field(
+        200.0,
+        gt=0.0,
+        le=10_000.0,
+        description="m, max_row_length_m without waypoints (vinenav drive --algorithm lidar "
+        "with no --waypoints): longer than the 150 m rows of issue 12's sweep",
+    )
+    geofence_headland_m: float | None = Field(
+        None,
+        gt=0.0,
+        le=1000.0,
+        description="m, the geofence (InsideGeofenceCondition) is the waypoints' outline "
+        "grown by this; None = the world file's headland_m, less where a neighbouring "
+        "block is nearer, or fallback_headland_m without a world",
+    )
+    fallback_headland_m: float = Field(
+        4.0,
+        gt=0.0,
+        le=1000.0,
+        description="m, geofence growth without a world file (vinenav drive): the low end of "
+        "the 4–6 m headlands of DESIGN.md §4",
+    )
+    brake_timeout_s: float = Field(
+        3.0,
+        gt=0.0,
+        le=60.0,
+        description="s, after a safety stop the run goes on with a zero command until the "
+        "robot is at rest, at most this long (the Jackal needs about 0.9 s from 0.5 m/s)",
+    )
     gnss_degraded: GnssDegradedConfig = Field(
         default_factory=GnssDegradedConfig,
         description="the gnss_degraded scenario's receiver under canopy (DESIGN.md §4)",

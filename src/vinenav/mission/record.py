@@ -47,6 +47,12 @@ class EndedBy(StrEnum):
     """The operator stopped the robot: it left the allowed area (mission.operator)."""
     WRONG_ROW = "wrong_row"
     """The operator stopped the robot: it entered a row out of mission order."""
+    LOST_ROW = "lost_row"
+    """The main BT's safety layer stopped the robot: no wall in sight in the row for its
+    timeout, or no end of row within ``max_row_length_m`` (behaviors.safety)."""
+    GEOFENCE = "geofence"
+    """The main BT's safety layer stopped the robot before a trustworthy fix crossed the
+    field outline grown by the headland (behaviors.geofence)."""
 
 
 @dataclass(frozen=True, slots=True)

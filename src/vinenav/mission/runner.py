@@ -7,7 +7,10 @@
              50  main BT (10 Hz, §4.2.2)      90  probe: truth, estimate, mode, row lines
 
 The mission ends when the main BT's end-of-mission condition fires (``/end_of_mission``
-true), when the main BT returns FAILURE otherwise (an error naming the failing node),
+true), when the main BT returns FAILURE after its safety layer published a stop on
+``/safety_stop`` in that tick (``lost_row``, ``geofence``: the run goes on with a zero
+command until the robot is at rest, :mod:`vinenav.behaviors.safety`), when the main BT
+returns FAILURE otherwise (an error naming the failing node),
 at the first collision, when the operator stops the robot
 (:mod:`~vinenav.mission.operator`: it left the field or entered a row out of
 order), or when the sim-time budget runs out; the main tree
@@ -23,7 +26,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from vinenav.behaviors import END_OF_MISSION_TOPIC
+from vinenav.behaviors import END_OF_MISSION_TOPIC, SAFETY_STOP_TOPIC, SafetyStop
 from vinenav.bt.node import Status
 from vinenav.bt.tree import BtTree, TickRecord
 from vinenav.core.executor import TaskTime
@@ -115,6 +118,7 @@ class _Mission:
         self.error: str | None = None
         self.recorder: Recorder | None = None
         self.teleop: tuple[TeleopWindow, ...] = ()
+        self._stop_heard: tuple[float, SafetyStop] | None = None
         self._phase = 0
         self._phase_start_s = 0.0
         self._windows: list[DisturbanceWindow] = []
@@ -124,10 +128,21 @@ class _Mission:
     # ------------------------------------------------------------------ wiring
     def attach(self) -> None:
         self.stack.attach()
+        self.bus.subscribe(SAFETY_STOP_TOPIC, self._on_safety_stop)
         cfg = self.spec.config
         executor = self.stack.executor
         executor.add_task("mission.main_bt", cfg.main_bt_rate_hz, self._tick, priority=50)
         executor.add_task("mission.probe", cfg.probe_rate_hz, self._observe, priority=90)
+
+    def _on_safety_stop(self, msg: String) -> None:
+        stop = SafetyStop.parse(msg)
+        if stop is not None:
+            self._stop_heard = (self.clock.now_s, stop)
+
+    def _safety_stop(self) -> SafetyStop | None:
+        """The stop the safety layer published in this tick, if any."""
+        heard = self._stop_heard
+        return heard[1] if heard is not None and heard[0] == self.clock.now_s else None
 
     def _inrow(self) -> bool:
         return bool(self.tree.blackboard.get("inrow", True))
@@ -148,8 +163,12 @@ class _Mission:
         if status is not Status.FAILURE:
             return
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
+        stop = self._safety_stop()
         if end is not None and end.data:
             self.ended_by = EndedBy.MISSION_COMPLETE
+        elif stop is not None:
+            self.ended_by = EndedBy(stop.reason)
+            self.error = f"safety stop at {stop.node_path}: {stop.detail}"
         else:
             self.ended_by = EndedBy.ERROR
             self.error = f"main tree returned FAILURE at {failing_node(self.tree)}"
@@ -190,6 +209,8 @@ class _Mission:
                 self.stack.executor.run_until(min(self.clock.now_s + period_s, timeout))
                 if progress is not None:
                     progress(self._progress())
+            if self.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE):
+                self._brake()
         except Exception as err:  # the record keeps the failure; the caller reports it
             self.ended_by = EndedBy.ERROR
             self.error = f"{type(err).__name__}: {err}"
@@ -200,6 +221,19 @@ class _Mission:
         inrow = self._inrow()
         row = min(self.rows, ends + 1) if inrow else min(self.rows, ends)
         return Progress(self.clock.now_s, row, "inrow" if inrow else "endrow", ends, self.rows)
+
+    def _brake(self) -> None:
+        """A safe end: the tree halted (its navigation goal cancelled, which stops the
+        robot), then a zero ``/cmd_vel`` every 0.1 s, the simulator, localization and
+        probe running on, until the robot is at rest (``brake_timeout_s`` at most)."""
+        self.tree.halt()
+        until = self.clock.now_s + self.spec.config.brake_timeout_s
+        while self.clock.now_s < until - 1e-9:
+            self.bus.publish("/cmd_vel", Twist())
+            self.stack.executor.run_until(min(self.clock.now_s + 0.1, until))
+            twist = self.sim.true_twist
+            if abs(twist.linear_x_mps) < 1e-4 and abs(twist.angular_z_radps) < 1e-4:
+                break
 
     def _stop(self) -> None:
         try:

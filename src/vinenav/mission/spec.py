@@ -59,6 +59,11 @@ class MissionSpec(ConfigModel):
     tree_file: str | None = Field(
         None, description="main BT XML; None = the packaged main_<algorithm>.xml"
     )
+    waypoints_file: str | None = Field(
+        None,
+        description="the plan (the YAML of `vinenav world waypoints`) the stack reads: the "
+        "GNSS row ends, the geofence and max_row_length_m; None = the world's own",
+    )
     timeout_s: float | None = Field(
         None,
         gt=0.0,

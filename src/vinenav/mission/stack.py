@@ -20,6 +20,7 @@ from vinenav.behaviors import main_tree_path
 from vinenav.behaviors.waypoints import (
     GnssWaypoint,
     WaypointList,
+    load_waypoints,
     waypoints_enu,
 )
 from vinenav.bt.context import BtContext
@@ -36,6 +37,7 @@ from vinenav.io.config import load_config
 from vinenav.localization import Localization
 from vinenav.mission.config import MissionConfig
 from vinenav.mission.nodes import mission_registry
+from vinenav.mission.safety import field_headland_m, safety_keys
 from vinenav.mission.scenarios import degraded_gnss, start_config
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.navigation import Navigator, NavigatorConfig
@@ -184,6 +186,22 @@ def mission_waypoints(world: World, rows: int) -> WaypointList:
     return WaypointList(tuple(w for row in order for w in by_row[row]))
 
 
+def plan_waypoints(spec: MissionSpec, world: World, rows: int) -> WaypointList:
+    """The plan the stack gets: ``spec.waypoints_file`` (its first ``rows`` rows, in the
+    file's order) or the world's own (:func:`mission_waypoints`); a bad file raises."""
+    if spec.waypoints_file is None:
+        return mission_waypoints(world, rows)
+    plan = load_waypoints(spec.waypoints_file)
+    targets: list[int] = []
+    for w in plan.waypoints:
+        if w.row not in targets:
+            targets.append(w.row)
+    if rows > len(targets):
+        raise MissionError(f"--rows {rows}: {spec.waypoints_file} has {len(targets)} rows")
+    keep = set(targets[:rows])
+    return WaypointList(tuple(w for w in plan.waypoints if w.row in keep))
+
+
 def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:
     """The main tree: ``tree_file``, or the packaged tree of ``algorithm``; bad XML raises."""
     source = tree_file or main_tree_path(algorithm)
@@ -193,9 +211,16 @@ def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:
         raise MissionError(str(err)) from err
 
 
-def initial_blackboard(tree: BtTree, rows: int) -> None:
-    """The keys every main tree reads before any node writes them (see the XML headers)."""
+def initial_blackboard(tree: BtTree, rows: int, safety: dict[str, float] | None = None) -> None:
+    """The keys every main tree reads before any node writes them (see the XML headers).
+
+    ``safety``: :func:`safety_keys` (None: those of the default config without a plan
+    or a world — the fallbacks).
+    """
     bb = tree.blackboard
+    keys = safety or safety_keys(MissionConfig(), WaypointList(()), None)
+    for key, limit in keys.items():
+        bb.set(key, limit)
     for key, value in (
         ("rows", rows),
         ("row_ends", 0),
@@ -230,7 +255,9 @@ class NavigationStack:
     What runs on the robot's side of the bus, fed by the simulator in a mission or
     by a transport (``vinenav.bridge``) on a real robot. ``map → odom`` is the map
     EKF's when GNSS is fused (the baseline), else a static identity. ``origin`` is
-    the geodetic point of ``map`` (0, 0); ``waypoints`` the GPSChecker's service.
+    the geodetic point of ``map`` (0, 0); ``waypoints`` the GPSChecker's service and
+    the plan the safety layer's limits come from, with ``headland_m`` (the field's,
+    None when unknown; :func:`safety_keys`).
     """
 
     def __init__(
@@ -246,6 +273,7 @@ class NavigationStack:
         rows: int,
         config: MissionConfig,
         tree_file: str | None = None,
+        headland_m: float | None = None,
     ) -> None:
         self.bus = bus
         self.tf = tf
@@ -259,7 +287,8 @@ class NavigationStack:
             tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
         self.navigator = Navigator(bus, tf, clock, navigator, global_frame="map")
         self.tree = load_main_tree(algorithm, tree_file)
-        initial_blackboard(self.tree, rows)
+        self.safety = safety_keys(config, waypoints, headland_m)
+        initial_blackboard(self.tree, rows, self.safety)
 
     def attach(self, executor: Executor) -> None:
         """Register the localization and navigator tasks; set the main tree up."""
@@ -297,10 +326,11 @@ class MissionStack:
             algorithm=spec.algorithm,
             navigator=navigator_config(spec, world),
             origin=world.origin,
-            waypoints=mission_waypoints(world, rows),
+            waypoints=plan_waypoints(spec, world, rows),
             rows=rows,
             config=spec.config,
             tree_file=spec.tree_file,
+            headland_m=field_headland_m(world),
         )
         self.nav_frame = self.stack.nav_frame
         self.localization = self.stack.localization

@@ -15,6 +15,7 @@
     first_tf (bool)       compute the `row` frame on the first tick
     goal_reached (bool)   the end-row trajectory's last goal was reached
     row_ends (int)        end waypoints reached so far (written by GPSCheckerNodeAction)
+    geofence_headland_m (float) growth of the waypoints' outline that makes the geofence
 -->
 <root BTCPP_format="4" main_tree_to_execute="MainGnss">
   <BehaviorTree ID="MainGnss">
@@ -36,6 +37,9 @@
         <FixedFramePubNodeAction name="PublishRowFrame" parent_frame="map" child_frame="base_link"
                                  frame_id="row" update="false" transform="{row_transform}"/>
       </Fallback>
+      <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): the GNSS geofence -->
+      <InsideGeofenceCondition name="Geofence" waypoints_file="" headland_m="{geofence_headland_m}"
+                               margin_m="0.1" reaction_s="0.5" max_sigma_m="0.1" max_age_s="1.0"/>
       <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="row"/>
       <ReactiveFallback name="Nav">
         <SubTree ID="InRow" _autoremap="true"/>

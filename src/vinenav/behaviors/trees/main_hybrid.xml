@@ -13,6 +13,8 @@
     first_tf (bool)       compute the `local` frame on the first tick
     goal_reached (bool)   the end-row trajectory's last goal was reached
     row_ends (int)        row ends detected so far (written by the down counter)
+    max_row_length_m (float) farthest in-row displacement without an end of row (RowLengthCondition)
+    geofence_headland_m (float) growth of the waypoints' outline that makes the geofence
     lidar_end (bool)      LiDAR end-of-row test on (written each in-row tick by EndOfRowSource)
 -->
 <root BTCPP_format="4" main_tree_to_execute="MainHybrid">
@@ -31,6 +33,11 @@
         <FixedFramePubNodeAction name="PublishLocalFrame" parent_frame="map" child_frame="base_link"
                                  frame_id="local" update="false" transform="{local_transform}"/>
       </Fallback>
+      <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
+      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="3.0" max_blind_m="2.0"/>
+      <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"/>
+      <InsideGeofenceCondition name="Geofence" waypoints_file="" headland_m="{geofence_headland_m}"
+                               margin_m="0.1" reaction_s="0.5" max_sigma_m="0.1" max_age_s="1.0"/>
       <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>
       <ReactiveFallback name="Settling">
         <BlackboardBoolCondition name="IsNotSettling" key="{settling}" expected="false"/>

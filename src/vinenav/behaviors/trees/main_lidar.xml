@@ -11,6 +11,7 @@
     first_tf (bool)       compute the `local` frame on the first tick
     goal_reached (bool)   the end-row trajectory's last goal was reached
     row_ends (int)        row ends detected so far (written by the down counter)
+    max_row_length_m (float) farthest in-row displacement without an end of row (RowLengthCondition)
 -->
 <root BTCPP_format="4" main_tree_to_execute="MainLidar">
   <BehaviorTree ID="MainLidar">
@@ -28,6 +29,9 @@
         <FixedFramePubNodeAction name="PublishLocalFrame" parent_frame="map" child_frame="base_link"
                                  frame_id="local" update="false" transform="{local_transform}"/>
       </Fallback>
+      <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
+      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="3.0" max_blind_m="2.0"/>
+      <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"/>
       <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>
       <ReactiveFallback name="Settling">
         <BlackboardBoolCondition name="IsNotSettling" key="{settling}" expected="false"/>

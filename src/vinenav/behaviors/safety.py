@@ -1,0 +1,247 @@
+"""A robot that never runs away: the in-row watchdogs of the main trees (issue 12).
+
+Position agnostic knows the row only through its walls (§3.4): a row end the LiDAR
+test (§3.4.4) misses — an aligned neighbouring block beyond the headland, a field
+shorter than its plan — leaves it driving on after walls that are no longer there.
+Two conditions in the main tree's root stop it, as the thesis' nodes do, by their
+status; both report ``lost_row``:
+
+- :class:`RowInSightCondition`: in in-row mode, no scan of the row lines
+  (``/row_lines_raw``, ClusteringNodeAction) has held a wall for ``timeout_s`` or
+  over ``max_blind_m`` driven;
+- :class:`RowLengthCondition`: in in-row mode, the robot has moved farther than
+  ``max_row_length_m`` from where the row began (its pose in ``odom`` when
+  ``inrow`` turned true), without an end of row.
+
+A stopping node publishes ``"<reason>: <its node path>: <what it saw>"``
+(std_msgs/String) on ``/safety_stop`` and returns FAILURE; the root's
+PipelineSequence then halts its children, which cancels the navigation goal (Nav2's
+cancel stops the robot), and the mission ends the run with that reason, the robot
+at rest (:mod:`vinenav.mission.runner`). The GNSS geofence (``geofence``) is
+:mod:`vinenav.behaviors.geofence`.
+
+::
+
+    entry (inrow := true)                       row end          headland
+    |==============================================|- - - - - - - - - - - -|
+    |<-- displacement from the entry  > max_row_length_m ----------> stop  |
+    walls in the box ........................... last wall  + timeout_s -> stop
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from vinenav.bt.context import BtContext
+from vinenav.bt.node import BtNode, NodeKind, Status
+from vinenav.bt.ports import Port, input_port
+from vinenav.core.bus import Bus
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import RowLines, String
+from vinenav.core.tf import TfBuffer, TfError
+
+#: Where a stopping safety node says why (std_msgs/String ``"<reason>: <detail>"``).
+SAFETY_STOP_TOPIC = "/safety_stop"
+#: The ``failure_reason`` of each safety stop.
+LOST_ROW = "lost_row"
+GEOFENCE = "geofence"
+SAFETY_REASONS: tuple[str, ...] = (LOST_ROW, GEOFENCE)
+
+
+@dataclass(frozen=True, slots=True)
+class SafetyStop:
+    """One stop of the safety layer: its ``failure_reason``, the node, what it saw."""
+
+    reason: str
+    node_path: str
+    detail: str
+
+    def message(self) -> String:
+        """The ``/safety_stop`` message of this stop."""
+        return String(f"{self.reason}: {self.node_path}: {self.detail}")
+
+    @classmethod
+    def parse(cls, msg: String) -> SafetyStop | None:
+        """The stop a ``/safety_stop`` message carries, or None for another text."""
+        reason, sep, rest = msg.data.partition(": ")
+        node_path, sep2, detail = rest.partition(": ")
+        if not (sep and sep2) or reason not in SAFETY_REASONS:
+            return None
+        return cls(reason, node_path, detail)
+
+
+def stop_topic_port() -> Port:
+    """The ``stop_topic`` port every safety node has."""
+    return input_port(
+        "stop_topic", str, default=SAFETY_STOP_TOPIC, description="String topic of the stop"
+    )
+
+
+class RowInSightCondition(BtNode):
+    """SUCCESS while the robot in a row still sees one of its walls (issue 12, §3.2.2).
+
+    Every ``/row_lines_raw`` message with a left or a right line counts as a wall in
+    sight. In in-row mode the condition fails when the last such message is older
+    than ``timeout_s``, or the robot has moved more than ``max_blind_m`` since the
+    tick that saw it (both counted from the start of the in-row mode at the
+    earliest: clustering is off in the turns); in end-row mode it holds. The
+    distance bounds where a fast robot stops: the walls stay in the LiDAR's box
+    until they are 2 m behind it (``PerceptionConfig``), so a robot that drives past
+    a row end it missed stops about 2 m + ``max_blind_m`` beyond it at any speed
+    (3 s at 0.5 m/s is 1.5 m; at 1.5 m/s, 4.5 m).
+
+    Ports:
+        inrow (in, bool, default ``{inrow}``): the navigation mode key.
+        timeout_s (in, float, default 3.0): s, > 0; longest time in-row without a wall.
+        max_blind_m (in, float, default 2.0): m, > 0; longest in-row displacement
+            without a wall. Healthy runs lose both walls for at most 1.4 s and 0.7 m,
+            entering a row askew (docs/decisions.md, "A robot that never runs away").
+        input_topic (in, str, default ``/row_lines_raw``): the raw RowLines.
+        odom_frame (in, str, default ``odom``), robot_frame (in, str, default
+            ``base_link``): the odometry pose of the robot.
+        stop_topic (in, str, default ``/safety_stop``).
+
+    Returns SUCCESS, or FAILURE after publishing a ``lost_row`` stop; FAILURE when the
+    robot is not in TF. Services: Bus, TfBuffer, Clock. ``longest_loss_s`` and
+    ``longest_blind_m`` keep the longest in-row time and displacement without a wall.
+    """
+
+    KIND: ClassVar[NodeKind] = NodeKind.CONDITION
+    PORTS: ClassVar[tuple[Port, ...]] = (
+        input_port("inrow", bool, default="{inrow}", description="navigation mode key"),
+        input_port("timeout_s", float, default=3.0, description="s, in-row time without a wall"),
+        input_port("max_blind_m", float, default=2.0, description="m, driven without a wall"),
+        input_port("input_topic", str, default="/row_lines_raw", description="raw RowLines"),
+        input_port("odom_frame", str, default="odom", description="odometry frame"),
+        input_port("robot_frame", str, default="base_link", description="robot frame"),
+        stop_topic_port(),
+    )
+
+    def on_setup(self, context: BtContext) -> None:
+        self._bus = context.require(Bus)
+        self._tf = context.require(TfBuffer)
+        self._clock = context.clock
+        self._last_wall_s = -math.inf
+        self._seen_s = -math.inf  # the sighting (or in-row start) ``_seen_at`` belongs to
+        self._seen_at: Pose2D | None = None
+        self._inrow_since_s: float | None = None
+        #: s, the longest in-row time without a wall in sight so far.
+        self.longest_loss_s = 0.0
+        #: m, the longest in-row displacement without a wall in sight so far.
+        self.longest_blind_m = 0.0
+        self._bus.subscribe(str(self.get_input("input_topic")), self._on_lines)
+
+    def _on_lines(self, msg: RowLines) -> None:
+        if msg.left is not None or msg.right is not None:
+            self._last_wall_s = max(self._last_wall_s, msg.header.stamp_s)
+
+    def update(self) -> Status:
+        timeout = float(self.get_input("timeout_s"))
+        blind_limit = float(self.get_input("max_blind_m"))
+        if not timeout > 0.0:
+            raise self.error(f"timeout_s must be > 0, got {timeout}")
+        if not blind_limit > 0.0:
+            raise self.error(f"max_blind_m must be > 0, got {blind_limit}")
+        now = self._clock.now_s
+        if not bool(self.get_input("inrow")):
+            self._inrow_since_s = None
+            return Status.SUCCESS
+        try:
+            pose = self._tf.lookup(
+                str(self.get_input("odom_frame")), str(self.get_input("robot_frame"))
+            )
+        except TfError:
+            return Status.FAILURE
+        if self._inrow_since_s is None:
+            self._inrow_since_s = now
+        seen_s = max(self._inrow_since_s, self._last_wall_s)
+        if self._seen_at is None or seen_s != self._seen_s:
+            self._seen_s, self._seen_at = seen_s, pose
+        lost = now - seen_s
+        blind = math.hypot(pose.x_m - self._seen_at.x_m, pose.y_m - self._seen_at.y_m)
+        self.longest_loss_s = max(self.longest_loss_s, lost)
+        self.longest_blind_m = max(self.longest_blind_m, blind)
+        if lost <= timeout and blind <= blind_limit:
+            return Status.SUCCESS
+        stop = SafetyStop(
+            LOST_ROW,
+            self.node_path,
+            f"no wall in sight for {lost:.1f} s and {blind:.2f} m in the row "
+            f"(timeout_s {timeout:g}, max_blind_m {blind_limit:g})",
+        )
+        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
+        return Status.FAILURE
+
+
+class RowLengthCondition(BtNode):
+    """SUCCESS while the robot is within ``max_row_length_m`` of its row's entry (issue 12).
+
+    The entry is the robot's pose in ``odom_frame`` on the first in-row tick (the
+    mission's start, or the end-row trajectory's last goal: ``inrow`` turned true);
+    the distance is the straight displacement from it, a chord like the plan's row
+    length (start → end waypoint), so curved rows compare like with like. In
+    end-row mode the condition holds.
+
+    Ports:
+        inrow (in, bool, default ``{inrow}``): the navigation mode key.
+        max_row_length_m (in, float, default ``{max_row_length_m}``): m, > 0; the
+            mission sets the key (``MissionConfig.max_row_length_m``: by default the
+            plan's longest row plus ``row_length_margin_m``).
+        odom_frame (in, str, default ``odom``), robot_frame (in, str, default
+            ``base_link``): the continuous odometry pose of the robot (REP 105).
+        stop_topic (in, str, default ``/safety_stop``).
+
+    Returns SUCCESS, or FAILURE after publishing a ``lost_row`` stop; FAILURE when the
+    robot is not in TF. Services: Bus, TfBuffer. ``longest_row_m`` keeps the longest
+    in-row displacement so far.
+    """
+
+    KIND: ClassVar[NodeKind] = NodeKind.CONDITION
+    PORTS: ClassVar[tuple[Port, ...]] = (
+        input_port("inrow", bool, default="{inrow}", description="navigation mode key"),
+        input_port(
+            "max_row_length_m",
+            float,
+            default="{max_row_length_m}",
+            description="m, farthest from the row entry without an end of row",
+        ),
+        input_port("odom_frame", str, default="odom", description="odometry frame"),
+        input_port("robot_frame", str, default="base_link", description="robot frame"),
+        stop_topic_port(),
+    )
+
+    def on_setup(self, context: BtContext) -> None:
+        self._bus = context.require(Bus)
+        self._tf = context.require(TfBuffer)
+        self._entry: Pose2D | None = None
+        #: m, the longest in-row displacement from a row entry so far.
+        self.longest_row_m = 0.0
+
+    def update(self) -> Status:
+        limit = float(self.get_input("max_row_length_m"))
+        if not limit > 0.0:
+            raise self.error(f"max_row_length_m must be > 0, got {limit}")
+        if not bool(self.get_input("inrow")):
+            self._entry = None
+            return Status.SUCCESS
+        try:
+            pose = self._tf.lookup(
+                str(self.get_input("odom_frame")), str(self.get_input("robot_frame"))
+            )
+        except TfError:
+            return Status.FAILURE
+        if self._entry is None:
+            self._entry = pose
+        driven = math.hypot(pose.x_m - self._entry.x_m, pose.y_m - self._entry.y_m)
+        self.longest_row_m = max(self.longest_row_m, driven)
+        if driven <= limit:
+            return Status.SUCCESS
+        stop = SafetyStop(
+            LOST_ROW,
+            self.node_path,
+            f"no end of row {driven:.2f} m from the row's entry (max_row_length_m {limit:.2f})",
+        )
+        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
+        return Status.FAILURE

@@ -25,6 +25,7 @@ from vinenav.behaviors import (
     RowLengthCondition,
     main_tree_path,
 )
+from vinenav.cli.main import main
 from vinenav.cli.world_cmd import waypoints_document
 from vinenav.evaluation.metrics import compute_metrics
 from vinenav.mission.runner import MissionResult, run_mission
@@ -141,16 +142,16 @@ def test_the_geofence_stops_a_gnss_robot_before_it_crosses_the_outline(tmp_path:
     assert 4.5 < outside < 5.0
 
 
-@pytest.mark.parametrize(("algorithm", "layout"), [("lidar", 0), ("hybrid", 1), ("gnss", 0)])
+@pytest.mark.parametrize(("algorithm", "layout"), [("lidar", 1), ("hybrid", 1), ("gnss", 0)])
 def test_the_layer_never_stops_a_healthy_run_in_a_sparse_vineyard(
     tmp_path: Path, algorithm: str, layout: int
 ) -> None:
     # 30 % of plants missing, canopy density 0.25, 3 rows of 12 m. In layouts where the
     # run succeeds without the layer the layer stays silent (docs/decisions.md measures
-    # six layouts per algorithm): in layout 0 the hybrid veers into a wall and its
-    # walls watchdog stops it 2 s before the operator's wrong_row, in layout 3 the
-    # baseline misses an end waypoint and the geofence stops it 4.6 m out, before the
-    # operator's left_field at 5 m.
+    # six layouts per algorithm): in layout 0 position agnostic and the hybrid veer
+    # into a wall entering row 3 and the walls watchdog stops them 2–4.5 s before the
+    # operator's wrong_row; in layout 3 the baseline misses an end waypoint and the
+    # geofence stops it 4.6 m out, before the operator's left_field at 5 m.
     world = _world(
         tmp_path, "sparse", rows=3, row_length_m=12.0, missing_plant_prob=0.3, canopy_density=0.25
     )
@@ -167,3 +168,23 @@ def test_the_layer_never_stops_a_healthy_run_in_a_sparse_vineyard(
             assert node.longest_row_m <= 13.0  # of 14 m
         if isinstance(node, InsideGeofenceCondition):
             assert node.least_slack_m >= 1.0
+
+
+@pytest.mark.parametrize(
+    ("flags", "needle"),
+    [
+        (["--max-row-length-m", "-1"], "max_row_length_m"),
+        (["--waypoints", "/nonexistent/plan.yaml"], "plan.yaml"),
+        (["--rows", "2", "--waypoints", "PLAN"], "has 1 rows"),
+    ],
+)
+def test_bad_safety_input_exits_2_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], needle: str
+) -> None:
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(json.dumps(waypoints_document(str(_world(tmp_path, "one", rows=1)))))
+    argv = ["run", *[str(plan) if f == "PLAN" else f for f in flags], "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err
+    assert len(err.splitlines()) == 1

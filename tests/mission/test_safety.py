@@ -70,10 +70,10 @@ def _assert_safe_end(result: MissionResult, stack: MissionStack, reason: str) ->
 def test_walls_that_end_before_the_plan_stop_the_robot_in_the_headland(tmp_path: Path) -> None:
     # The plan says 14 m, the field has 8 m: the hybrid ends its rows on the RTK fix
     # (LiDAR test off), so it drives on past the last plant. The walls leave the
-    # LiDAR's box 2 m behind the robot (PerceptionConfig: x > −2 m), then 3 s
-    # (timeout_s) at 0.5 m/s: it stops about 3.5 m past the end, inside the 5 m
-    # headland and before the plan's end (6 m past), its max row length (8 m past)
-    # and its geofence.
+    # LiDAR's box 2 m behind the robot (PerceptionConfig: x > −2 m), then 2 m
+    # (max_blind_m; 4 s at 0.5 m/s, within timeout_s): it stops about 3.5 m past the
+    # end (clusters need a few points), inside the 5 m headland and before the plan's
+    # end (6 m past), its max row length (8 m past) and its geofence.
     plan_world = _world(tmp_path, "plan", rows=1, row_length_m=14.0)
     plan = tmp_path / "plan.yaml"  # the file `vinenav world waypoints` prints
     plan.write_text(json.dumps(waypoints_document(str(plan_world))))
@@ -162,7 +162,7 @@ def test_the_layer_never_stops_a_healthy_run_in_a_sparse_vineyard(
     # And with room to spare: the layer's nodes keep their closest calls.
     for node in stack.tree.nodes:
         if isinstance(node, RowInSightCondition):
-            assert node.longest_loss_s <= 1.5  # of 3 s
+            assert node.longest_loss_s <= 2.5  # of 5 s
             assert node.longest_blind_m <= 1.0  # of 2 m
         if isinstance(node, RowLengthCondition):
             assert node.longest_row_m <= 13.0  # of 14 m

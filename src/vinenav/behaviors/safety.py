@@ -87,17 +87,18 @@ class RowInSightCondition(BtNode):
     than ``timeout_s``, or the robot has moved more than ``max_blind_m`` since the
     tick that saw it (both counted from the start of the in-row mode at the
     earliest: clustering is off in the turns); in end-row mode it holds. The
-    distance bounds where a fast robot stops: the walls stay in the LiDAR's box
+    distance bounds where a moving robot stops: the walls stay in the LiDAR's box
     until they are 2 m behind it (``PerceptionConfig``), so a robot that drives past
     a row end it missed stops about 2 m + ``max_blind_m`` beyond it at any speed
-    (3 s at 0.5 m/s is 1.5 m; at 1.5 m/s, 4.5 m).
+    above 0.4 m/s; the time catches a robot that turns or creeps without walls.
 
     Ports:
         inrow (in, bool, default ``{inrow}``): the navigation mode key.
-        timeout_s (in, float, default 3.0): s, > 0; longest time in-row without a wall.
+        timeout_s (in, float, default 5.0): s, > 0; longest time in-row without a wall.
         max_blind_m (in, float, default 2.0): m, > 0; longest in-row displacement
-            without a wall. Healthy runs lose both walls for at most 1.4 s and 0.7 m,
-            entering a row askew (docs/decisions.md, "A robot that never runs away").
+            without a wall. Healthy runs lose both walls for at most 2.6 s and 1.07 m:
+            the misaligned start swinging back to the centre, or a row entered askew
+            (docs/decisions.md, "A robot that never runs away").
         input_topic (in, str, default ``/row_lines_raw``): the raw RowLines.
         odom_frame (in, str, default ``odom``), robot_frame (in, str, default
             ``base_link``): the odometry pose of the robot.
@@ -111,7 +112,7 @@ class RowInSightCondition(BtNode):
     KIND: ClassVar[NodeKind] = NodeKind.CONDITION
     PORTS: ClassVar[tuple[Port, ...]] = (
         input_port("inrow", bool, default="{inrow}", description="navigation mode key"),
-        input_port("timeout_s", float, default=3.0, description="s, in-row time without a wall"),
+        input_port("timeout_s", float, default=5.0, description="s, in-row time without a wall"),
         input_port("max_blind_m", float, default=2.0, description="m, driven without a wall"),
         input_port("input_topic", str, default="/row_lines_raw", description="raw RowLines"),
         input_port("odom_frame", str, default="odom", description="odometry frame"),

@@ -34,7 +34,7 @@
                                  frame_id="local" update="false" transform="{local_transform}"/>
       </Fallback>
       <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
-      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="3.0" max_blind_m="2.0"/>
+      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="5.0" max_blind_m="2.0"/>
       <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"/>
       <InsideGeofenceCondition name="Geofence" waypoints_file="" headland_m="{geofence_headland_m}"
                                margin_m="0.1" reaction_s="0.5" max_sigma_m="0.1" max_age_s="1.0"/>

@@ -30,7 +30,7 @@
                                  frame_id="local" update="false" transform="{local_transform}"/>
       </Fallback>
       <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
-      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="3.0" max_blind_m="2.0"/>
+      <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="5.0" max_blind_m="2.0"/>
       <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"/>
       <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>
       <ReactiveFallback name="Settling">

@@ -121,15 +121,20 @@ def test_an_aligned_block_beyond_the_headland_is_never_entered(tmp_path: Path, b
 
 def test_the_geofence_stops_a_gnss_robot_before_it_crosses_the_outline(tmp_path: Path) -> None:
     # A north-south row (heading 90°): the baseline whose GPSChecker radius is 1 cm
-    # misses its end waypoint, as under a biased fix, and drives on. The fence is the
+    # and pass test off misses its end waypoint, as under a biased fix, and drives on. The fence is the
     # plan's outline (here the row's centre segment) grown by the 5 m headland; the
     # robot stops once its fix, 0.5 s ahead at 0.5 m/s, is within 0.1 m of it: at rest
     # between 5 − 0.1 − 0.25 − 0.1 (one fix period) = 4.55 m and 5 m from the outline.
     world = _world(tmp_path, "north", rows=1, row_length_m=8.0, heading_deg=90.0)
     tree = tmp_path / "missed.xml"
     xml = main_tree_path("gnss").read_text(encoding="utf-8")
-    assert xml.count('threshold_m="0.3"') == 1
-    tree.write_text(xml.replace('threshold_m="0.3"', 'threshold_m="0.01"'), encoding="utf-8")
+    for packaged, missed in (
+        ('threshold_m="0.3"', 'threshold_m="0.01"'),
+        ('pass_radius_m="1.0"', 'pass_radius_m="0"'),
+    ):
+        assert xml.count(packaged) == 1
+        xml = xml.replace(packaged, missed)
+    tree.write_text(xml, encoding="utf-8")
     spec = MissionSpec(algorithm="gnss", world_file=str(world), tree_file=str(tree))
     result, stack = _run(spec)
     metrics = _assert_safe_end(result, stack, "geofence")

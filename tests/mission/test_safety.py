@@ -121,8 +121,8 @@ def test_an_aligned_block_beyond_the_headland_is_never_entered(tmp_path: Path, b
 
 def test_the_geofence_stops_a_gnss_robot_before_it_crosses_the_outline(tmp_path: Path) -> None:
     # A north-south row (heading 90°): the baseline whose GPSChecker radius is 1 cm
-    # and pass test off misses its end waypoint, as under a biased fix, and drives on. The fence is the
-    # plan's outline (here the row's centre segment) grown by the 5 m headland; the
+    # and pass test off misses its end waypoint, as under a biased fix, and drives on.
+    # The fence is the plan's outline (here the row's centre segment) grown by the 5 m headland; the
     # robot stops once its fix, 0.5 s ahead at 0.5 m/s, is within 0.1 m of it: at rest
     # between 5 − 0.1 − 0.25 − 0.1 (one fix period) = 4.55 m and 5 m from the outline.
     world = _world(tmp_path, "north", rows=1, row_length_m=8.0, heading_deg=90.0)

@@ -151,12 +151,9 @@ def test_the_geofence_stops_a_gnss_robot_before_it_crosses_the_outline(tmp_path:
 def test_the_layer_never_stops_a_healthy_run_in_a_sparse_vineyard(
     tmp_path: Path, algorithm: str, layout: int
 ) -> None:
-    # 30 % of plants missing, canopy density 0.25, 3 rows of 12 m. In layouts where the
-    # run succeeds without the layer the layer stays silent (docs/decisions.md measures
-    # six layouts per algorithm): in layout 0 position agnostic and the hybrid veer
-    # into a wall entering row 3 and the walls watchdog stops them 2–4.5 s before the
-    # operator's wrong_row; in layout 3 the baseline misses an end waypoint and the
-    # geofence stops it 4.6 m out, before the operator's left_field at 5 m.
+    # 30 % of plants missing, canopy density 0.25, 3 rows of 12 m. Where the run
+    # succeeds without the layer the layer stays silent (docs/decisions.md measures
+    # six layouts per algorithm, and the failures it turned into safe stops).
     world = _world(
         tmp_path, "sparse", rows=3, row_length_m=12.0, missing_plant_prob=0.3, canopy_density=0.25
     )

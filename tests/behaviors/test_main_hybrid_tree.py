@@ -107,6 +107,19 @@ class _World:
     def bb(self) -> Any:
         return self.tree.blackboard
 
+    def drive_to(self, x_m: float, speed_mps: float = 1.0) -> Status:
+        """Drive along the row at ``speed_mps`` (a tick per 0.1 s) to ``x_m``; the last status.
+
+        A scripted jump of metres per tick would be a run towards the fence for the
+        geofence, which predicts the fix 0.5 s ahead.
+        """
+        step = speed_mps * 0.1
+        while x_m - self.robot.x_m > step:
+            self.robot = Pose2D(self.robot.x_m + step, self.robot.y_m, self.robot.yaw_rad)
+            assert self.tick() is R
+        self.robot = Pose2D(x_m, self.robot.y_m, self.robot.yaw_rad)
+        return self.tick()
+
     def settle_and_drive(self) -> None:
         for _ in range(15):
             assert self.tick() is R  # settling Delay (1.5 s)
@@ -126,8 +139,8 @@ def test_rtk_fix_ends_the_row_at_the_waypoint_not_at_the_lidar_threshold() -> No
         (19.95, RTK, False, False),  # 0.05 m before: GNSS ends the row
     ]
     for i, (x, quality, lidar_end, inrow) in enumerate(table, start=1):
-        w.robot, w.fix_quality = Pose2D(x, 0.0, 0.0), quality
-        w.tick()
+        w.fix_quality = quality
+        assert w.drive_to(x) is R, f"row {i}"
         assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (lidar_end, inrow), f"row {i}"
     # next tick: the down counter counts the row end, EndRow sends the left turn
     assert w.tick() is R
@@ -150,8 +163,8 @@ def test_untrusted_fix_hands_the_row_end_to_lidar() -> None:
         (19.5, CANOPY, True, False),  # LiDAR x_max test (§3.4.4) ends the row
     ]
     for i, (x, quality, lidar_end, inrow) in enumerate(table, start=1):
-        w.robot, w.fix_quality = Pose2D(x, 0.0, 0.0), quality
-        w.tick()
+        w.fix_quality = quality
+        assert w.drive_to(x) is R, f"row {i}"
         assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (lidar_end, inrow), f"row {i}"
     assert w.tick() is R
     assert w.bb.get("row_ends") == 1
@@ -163,14 +176,12 @@ def test_a_fix_far_off_the_row_line_does_not_end_the_row() -> None:
     w = _World()
     w.fix_offset_y_m = 1.5
     w.settle_and_drive()
-    w.robot = Pose2D(19.95, 0.0, 0.0)
-    w.tick()
+    assert w.drive_to(19.95) is R
     assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (False, True)
     w = _World()
     w.fix_offset_y_m = 0.8  # within max_lateral_m = 1 m: the row ends
     w.settle_and_drive()
-    w.robot = Pose2D(19.95, 0.0, 0.0)
-    w.tick()
+    assert w.drive_to(19.95) is R
     assert w.bb.get("inrow") is False
 
 
@@ -188,6 +199,6 @@ def test_a_jump_the_motion_does_not_explain_is_not_trusted() -> None:
         (10.3, 0.0, False, True),  # back where the motion says: trusted
     ]
     for i, (x, offset, lidar_end, inrow) in enumerate(table, start=1):
-        w.robot, w.fix_offset_y_m = Pose2D(x, 0.0, 0.0), offset
-        w.tick()
+        w.fix_offset_y_m = offset
+        assert w.drive_to(x) is R, f"row {i}"
         assert (w.bb.get("lidar_end"), w.bb.get("inrow")) == (lidar_end, inrow), f"row {i}"

@@ -33,7 +33,9 @@ from vinenav.bt.node import BtNode, NodeKind, Status
 from vinenav.bt.ports import Port, input_port
 from vinenav.core.bus import Bus
 from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
-from vinenav.core.messages import NavSatFix
+from vinenav.core.messages import Imu, NavSatFix
+from vinenav.core.tf import TfBuffer
+from vinenav.localization.fix_guard import FixGuard, dead_reckoning
 from vinenav.localization.gnss import is_trustworthy
 
 FloatArray = NDArray[np.float64]
@@ -113,8 +115,11 @@ class InsideGeofenceCondition(BtNode):
     outline: the robot stops before its ``base_link`` crosses the fence, including
     the distance it covers until the stop takes hold (the fix period, the tree's
     tick, the wheels' response). Without a trustworthy fix (status ≥ FIX, σ ≤
-    ``max_sigma_m``, ≤ ``max_age_s`` old, as ``GnssFixTrustworthyCondition``) the
-    fence cannot be judged and the condition holds; the row watchdogs of
+    ``max_sigma_m``, ≤ ``max_age_s`` old, as ``GnssFixTrustworthyCondition``, and
+    where the robot's motion puts it: :class:`~vinenav.localization.fix_guard.FixGuard`
+    on TF ``map → base_link`` and ``/imu/data``, so that a multipath jump is not read
+    as a run towards the fence) the fence cannot be judged and the condition holds;
+    the row watchdogs of
     :mod:`vinenav.behaviors.safety` do not need the fix.
 
     Ports:
@@ -132,7 +137,7 @@ class InsideGeofenceCondition(BtNode):
         stop_topic (in, str, default ``/safety_stop``).
 
     Returns SUCCESS, or FAILURE after publishing a ``geofence`` stop. Services: Bus,
-    Clock, WaypointList unless ``waypoints_file``. ``least_slack_m`` keeps the
+    Clock, WaypointList unless ``waypoints_file``, optionally TfBuffer. ``least_slack_m`` keeps the
     smallest distance between the fence less its margin and the predicted position.
     """
 
@@ -156,6 +161,8 @@ class InsideGeofenceCondition(BtNode):
     def on_setup(self, context: BtContext) -> None:
         self._bus = context.require(Bus)
         self._clock = context.clock
+        self._tf = context.get(TfBuffer)
+        self._guard = FixGuard()
         path = str(self.get_input("waypoints_file"))
         waypoints = load_waypoints(path) if path else context.require(WaypointList)
         try:
@@ -189,6 +196,11 @@ class InsideGeofenceCondition(BtNode):
         fix = self._bus.latest(str(self.get_input("fix_topic")), NavSatFix)
         now = self._clock.now_s
         if fix is None or now - fix.header.stamp_s > max_age or not is_trustworthy(fix, max_sigma):
+            self._last = None
+            return Status.SUCCESS
+        pose, enu_yaw = dead_reckoning(self._tf, self._bus.latest("/imu/data", Imu))
+        self._guard.position(fix, pose, enu_yaw)
+        if not self._guard.trusted:  # a jump the motion does not explain (multipath)
             self._last = None
             return Status.SUCCESS
         stamp = fix.header.stamp_s

@@ -97,6 +97,18 @@ def test_trial_counts_the_prefix_whatever_the_workers(tmp_path: Path) -> None:
     assert b.figure.read_bytes()[:4] == b"\x89PNG"
 
 
+def test_a_trial_on_dask_gives_the_local_pool_s_summary(tmp_path: Path) -> None:
+    # through a real scheduler with 2 local workers; runs handed out as workers free up
+    local, dask = tmp_path / "local", tmp_path / "dask"
+    run_trial(_spec(local, jobs=2))
+    counted = run_trial(_spec(dask, jobs=2, engine="dask"))
+    assert counted == counted_runs(local)
+    build_trial_report(local), build_trial_report(dask)
+    assert _summary(dask) == _summary(local)
+    assert (dask / "report.md").read_text() == (local / "report.md").read_text()
+    assert not [p for p in dask.rglob("*") if ".tmp-" in p.name]
+
+
 def test_a_resumed_trial_loses_no_run_and_a_longer_one_goes_on(tmp_path: Path) -> None:
     out, ref = tmp_path / "t", tmp_path / "ref"
     run_trial(_spec(ref))
@@ -168,7 +180,8 @@ def test_another_trial_in_the_same_directory_is_refused(
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert "profile = 'typical'" in err
-    for bad in (["--km", "0"], ["--algorithms", "gnss,rtk"], ["--jobs", "0"]):
+    bad_args = (["--km", "0"], ["--algorithms", "gnss,rtk"], ["--jobs", "0"])
+    for bad in (*bad_args, ["--address", "tcp://127.0.0.1:8786"]):
         assert main(["trial", "--out", str(tmp_path / "x"), *bad]) == 2
         assert capsys.readouterr().err.count("\n") == 1
     assert main(["trial", "--resume", "--out", str(tmp_path / "empty")]) == 2

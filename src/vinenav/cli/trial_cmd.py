@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from vinenav.core.errors import VinenavError
 from vinenav.evaluation.atomic import writable_dir
+from vinenav.evaluation.engine import ENGINES
 from vinenav.evaluation.trial import TrialSpec, read_manifest, run_trial, spec_from_manifest
 from vinenav.evaluation.trial_progress import (
     LineTrialProgress,
@@ -20,9 +20,6 @@ from vinenav.evaluation.trial_progress import (
 from vinenav.evaluation.trial_report import build_trial_report
 from vinenav.mission.spec import ALGORITHMS
 from vinenav.world.generator_config import PROFILES
-
-#: Engines a trial can run on (``--engine``).
-ENGINES = ("local",)
 
 
 def _csv(value: str) -> tuple[str, ...]:
@@ -58,16 +55,23 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--max-row-length", type=float, default=None, help="clip every world's row length (m)"
     )
-    p.add_argument("--engine", choices=ENGINES, default="local", help="(default: local pool)")
-    p.add_argument("--address", default=None, help="scheduler address of a distributed engine")
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="local",
+        help="local process pool (default) or dask (a local cluster, or --address's)",
+    )
+    p.add_argument(
+        "--address", default=None, help="Dask scheduler, tcp://host:8786 (with --engine dask)"
+    )
     p.set_defaults(func=_run)
 
 
 def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
-    if args.address is not None and args.engine == "local":
-        raise VinenavError("--address needs a distributed --engine")
     if args.resume:
-        return spec_from_manifest(out, read_manifest(out), jobs=args.jobs)
+        return spec_from_manifest(
+            out, read_manifest(out), jobs=args.jobs, engine=args.engine, address=args.address
+        )
     return TrialSpec(
         out_dir=out,
         profile=args.profile,
@@ -77,6 +81,8 @@ def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
         jobs=args.jobs,
         max_rows=args.max_rows,
         max_row_length_m=args.max_row_length,
+        engine=args.engine,
+        address=args.address,
     )
 
 

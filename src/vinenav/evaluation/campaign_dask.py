@@ -175,7 +175,8 @@ def _write_bytes(path: Path, *, data: bytes) -> None:
     path.write_bytes(data)
 
 
-def _inputs(specs: Sequence[RunSpec]) -> dict[str, bytes]:
+def run_inputs(specs: Sequence[RunSpec]) -> dict[str, bytes]:
+    """The content of every file the specs read (world, tree), by the client's path."""
     inputs: dict[str, bytes] = {}
     for spec in specs:
         for path in (spec.world_file, spec.tree_file):
@@ -231,7 +232,7 @@ def dask_outcomes(
     from distributed import as_completed
     from distributed.scheduler import KilledWorker, NoValidWorkerError
 
-    inputs = _inputs(todo)
+    inputs = run_inputs(todo)
     identity = code_identity()
     batch = uuid.uuid4().hex[:12]  # keys unique on a scheduler shared by many clients
     with dask_client(address, workers) as client:
@@ -250,15 +251,17 @@ def dask_outcomes(
         try:
             for fut in as_completed(futures):
                 spec = futures.pop(fut)
-                yield spec, _collect(spec, fut, KilledWorker, NoValidWorkerError)
+                yield spec, collect_run(spec, fut, KilledWorker, NoValidWorkerError)
         finally:
             if futures:  # interrupted: what is still queued never runs
                 client.cancel(list(futures))
 
 
-def _collect(
+def collect_run(
     spec: RunSpec, fut: Any, killed: type[Exception], no_worker: type[Exception]
 ) -> RunOutcome:
+    """A finished future's outcome, its files written under ``spec.run_dir`` (a worker
+    that died: the ``worker_crashed`` row; a worker that could not run it: an error)."""
     run_dir = Path(spec.run_dir)
     try:
         result: RunFiles = fut.result()

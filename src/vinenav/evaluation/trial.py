@@ -43,8 +43,9 @@ from vinenav.evaluation.campaign_runs import (
     mission_spec,
     read_complete_metrics,
 )
+from vinenav.evaluation.engine import EngineError, check_engine
 from vinenav.evaluation.trial_config import TrialConfig
-from vinenav.evaluation.trial_engine import stream_runs
+from vinenav.evaluation.trial_engine import stream_on
 from vinenav.io.config import load_yaml
 from vinenav.mission.spec import ALGORITHMS as KNOWN_ALGORITHMS
 from vinenav.world.config import WorldConfig
@@ -93,6 +94,10 @@ class TrialSpec:
     max_rows: int | None = None
     max_row_length_m: float | None = None
     config: TrialConfig = field(default_factory=TrialConfig)
+    engine: str = "local"
+    """``local`` (process pool) or ``dask`` (:mod:`~vinenav.evaluation.trial_dask`)."""
+    address: str | None = None
+    """A Dask scheduler (``tcp://host:8786``); None with ``dask``: a local cluster."""
     run_fn: Callable[[RunSpec], Mapping[str, Any]] | None = None
     """Per-run function (module level); None = :func:`run_trial_mission`."""
 
@@ -115,6 +120,10 @@ class TrialSpec:
             raise TrialError(f"--km must be > 0, got {self.km}")
         if self.jobs < 1:
             raise TrialError(f"--jobs must be >= 1, got {self.jobs}")
+        try:
+            check_engine(self.engine, self.address, self.jobs)
+        except EngineError as err:
+            raise TrialError(str(err)) from err
         if self.seed < 0:
             raise TrialError(f"--seed must be >= 0, got {self.seed}")
         if not self.algorithms:
@@ -323,7 +332,8 @@ def run_trial(
     scheduler.scan()
     if on_start is not None:
         on_start()
-    stream_runs(spec.run_fn or run_trial_mission, scheduler, spec.jobs, scheduler.add)
+    run_fn = spec.run_fn or run_trial_mission
+    stream_on(spec.engine, spec.address, run_fn, scheduler, spec.jobs, scheduler.add)
     if not scheduler.finished():
         raise TrialError("the engine stopped before the trial was complete")
     return counted_runs(spec.out_dir)

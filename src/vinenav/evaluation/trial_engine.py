@@ -7,8 +7,9 @@ outcome back, and stops when the source says it needs nothing more (runs still
 in flight are then abandoned: their directories hold no ``metrics.json`` and are
 never counted).
 
-This is the one function an engine has to provide for a trial; the local one
-runs on the campaign pool's worker processes, which exit with their parent
+This is the one function an engine has to provide for a trial (:func:`stream_on`
+picks it: ``local`` here, ``dask`` in :mod:`~vinenav.evaluation.trial_dask`). The
+local one runs on the campaign pool's worker processes, which exit with their parent
 (:mod:`~vinenav.evaluation.campaign_pool`). A worker that dies breaks the pool:
 the runs it held are rerun one by one, each in a process of its own (a run that
 kills its process again becomes the failed row ``worker_crashed``, as in a
@@ -33,6 +34,7 @@ from vinenav.evaluation.campaign_runs import (
     execute_run,
     failed_row,
 )
+from vinenav.evaluation.engine import check_engine
 from vinenav.evaluation.summary import METRICS_FILE
 
 SpecSink = Callable[[RunSpec, RunOutcome], None]
@@ -46,6 +48,24 @@ class RunSource(Protocol):
 
     def finished(self) -> bool:
         """True when no run in flight or to come is needed any more."""
+
+
+def stream_on(
+    engine: str,
+    address: str | None,
+    run_fn: RunFunction,
+    source: RunSource,
+    jobs: int,
+    add: SpecSink,
+) -> None:
+    """:func:`stream_runs` on ``engine`` (``local`` or ``dask``; ``address``: a scheduler)."""
+    check_engine(engine, address, jobs)
+    if engine == "dask":
+        from vinenav.evaluation.trial_dask import dask_stream
+
+        dask_stream(run_fn, source, jobs, add, address=address)
+    else:
+        stream_runs(run_fn, source, jobs, add)
 
 
 def stream_runs(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink) -> None:

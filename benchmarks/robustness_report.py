@@ -153,6 +153,12 @@ def write_report(
         lines.append("None.")
     for r in failed:
         lines.append(f"- `{r['world']}` {r['algorithm']}: `{r['failure']}`")
+    if failed:
+        lines += [
+            "",
+            "What each failure is, read from its figure and its run: docs/decisions.md,"
+            ' "The any-vineyard sweep: what fails".',
+        ]
     lines += ["", "## Per condition", "", *condition_table(rows), "", "## Worst runs", ""]
     for r in worst_runs(rows):
         name = f"{stem}_{r['world']}_{r['algorithm']}.png"

@@ -220,6 +220,27 @@ def test_the_outline_is_in_metres_around_the_plan() -> None:
         FieldOutline(WaypointList(()))
 
 
+def test_a_curved_field_s_outline_holds_its_rows_bends() -> None:
+    # One 20 m row bent at κ = 0.04 1/m (R = 25 m): its middle lies the sagitta
+    # R(1 − cos(L/2R)) = 1.987 m beyond the chord of its ends, the waypoints.
+    from vinenav.mission.stack import mission_waypoints
+    from vinenav.world import World, WorldConfig
+
+    cfg = {"rows": 1, "row_length_m": 20.0, "curvature_1pm": 0.04}
+    world = World.from_config(WorldConfig.model_validate({"vineyard": cfg}))
+    plan = mission_waypoints(world, 1)
+    ends_only, with_rows = FieldOutline(plan), FieldOutline(plan, world.outline_points())
+    sagitta_m = 25.0 * (1.0 - math.cos(10.0 / 25.0))
+    apex = max(
+        (enu_to_geodetic(world.origin, float(x), float(y)) for x, y in world.row(1).centerline),
+        key=lambda p: ends_only.distance_outside_m(*ends_only.enu(p.latitude_deg, p.longitude_deg)),
+    )
+    east, north = ends_only.enu(apex.latitude_deg, apex.longitude_deg)
+    assert ends_only.distance_outside_m(east, north) == pytest.approx(sagitta_m, abs=0.02)
+    # the centre line is sampled every 2 m: the hull cuts the arc by a 2 m chord's sagitta
+    assert with_rows.distance_outside_m(east, north) <= 25.0 * (1.0 - math.cos(1.0 / 25.0))
+
+
 # ------------------------------------------------------------------ geofence
 def _latlon(x: float, y: float) -> tuple[float, float]:
     p = enu_to_geodetic(ORIGIN, x, y)

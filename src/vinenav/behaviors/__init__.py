@@ -42,7 +42,7 @@ from pathlib import Path
 from vinenav.behaviors.blackboard_nodes import BlackboardBoolCondition, SetBlackboardBoolAction
 from vinenav.behaviors.clustering import ClusteringNodeAction
 from vinenav.behaviors.fixed_frame import FixedFramePubNodeAction
-from vinenav.behaviors.geofence import FieldOutline, InsideGeofenceCondition
+from vinenav.behaviors.geofence import FieldOutline, InsideGeofenceCondition, OutlinePoints
 from vinenav.behaviors.gnss_fusion import GnssEndOfRowAction, GnssFixTrustworthyCondition
 from vinenav.behaviors.goal_updater import CustomGoalUpdaterAction
 from vinenav.behaviors.gps_checker import GPSCheckerNodeAction
@@ -131,6 +131,7 @@ __all__ = [
     "InsideGeofenceCondition",
     "Nav2ClientAction",
     "NavigationClient",
+    "OutlinePoints",
     "RosTopicCondition",
     "RowInSightCondition",
     "RowLengthCondition",

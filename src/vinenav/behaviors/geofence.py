@@ -15,12 +15,16 @@ says the robot would cross that line, :class:`InsideGeofenceCondition` stops it
       +-----------------------------------------+      must stay margin_m inside
 
 Curved rows bulge beyond the hull of their end points by their sagitta L²κ/8
-(20 m rows at κ = 0.05 1/m: 2.5 m), which the growth must hold.
+(20 m rows at κ = 0.05 1/m: 2.5 m; 100 m rows at 0.01 1/m: 12.5 m). Where the
+field file is known, the mission adds its rows' centre lines to the outline
+(:class:`OutlinePoints`, a context service) so the hull follows the bends.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -85,15 +89,28 @@ def distance_outside_m(hull: FloatArray, x_m: float, y_m: float) -> float:
     return float(np.min(np.hypot(d[:, 0], d[:, 1])))
 
 
-class FieldOutline:
-    """The convex hull of a plan's waypoints in the east/north plane of its first one."""
+@dataclass(frozen=True, slots=True)
+class OutlinePoints:
+    """Points of the field beyond its waypoints (WGS84): the rows' centre lines.
 
-    def __init__(self, waypoints: WaypointList) -> None:
+    A context service (``World.outline_points``): the bends of curved rows, which
+    the row ends alone do not outline.
+    """
+
+    points: tuple[GeodeticPoint, ...]
+
+
+class FieldOutline:
+    """The convex hull of a plan's waypoints (and ``extra`` points of the field) in the
+    east/north plane of its first waypoint."""
+
+    def __init__(self, waypoints: WaypointList, extra: Sequence[GeodeticPoint] = ()) -> None:
         if not waypoints.waypoints:
             raise WaypointsError("the geofence needs waypoints (the field outline)")
         first = waypoints.waypoints[0]
         self.anchor = GeodeticPoint(first.latitude_deg, first.longitude_deg, 0.0)
         enu = [self.enu(w.latitude_deg, w.longitude_deg) for w in waypoints.waypoints]
+        enu += [self.enu(p.latitude_deg, p.longitude_deg) for p in extra]
         self.hull = convex_hull(np.array(enu, dtype=np.float64))
 
     def enu(self, latitude_deg: float, longitude_deg: float) -> tuple[float, float]:
@@ -137,7 +154,8 @@ class InsideGeofenceCondition(BtNode):
         stop_topic (in, str, default ``/safety_stop``).
 
     Returns SUCCESS, or FAILURE after publishing a ``geofence`` stop. Services: Bus,
-    Clock, WaypointList unless ``waypoints_file``, optionally TfBuffer. ``least_slack_m`` keeps the
+    Clock, WaypointList unless ``waypoints_file``, optionally TfBuffer and
+    :class:`OutlinePoints` (added to the outline). ``least_slack_m`` keeps the
     smallest distance between the fence less its margin and the predicted position.
     """
 
@@ -166,7 +184,8 @@ class InsideGeofenceCondition(BtNode):
         path = str(self.get_input("waypoints_file"))
         waypoints = load_waypoints(path) if path else context.require(WaypointList)
         try:
-            self.outline = FieldOutline(waypoints)
+            extra = context.get(OutlinePoints)
+            self.outline = FieldOutline(waypoints, extra.points if extra is not None else ())
         except WaypointsError as err:
             raise self.error(str(err)) from err
         self._last: tuple[float, float, float] | None = None  # stamp, east, north

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from vinenav.behaviors import main_tree_path
+from vinenav.behaviors.geofence import OutlinePoints
 from vinenav.behaviors.turns import TurnPlan
 from vinenav.behaviors.waypoints import (
     GnssWaypoint,
@@ -340,8 +341,10 @@ class NavigationStack:
         tree_file: str | None = None,
         turns: TurnPlan | None = None,
         headland_m: float | None = None,
+        outline: OutlinePoints | None = None,
     ) -> None:
         self.bus = bus
+        self.outline = outline
         self.turns = turns
         self.tf = tf
         self.clock = clock
@@ -369,6 +372,7 @@ class NavigationStack:
             self.waypoints,
             mission_perception_config(self.config),
             *((self.turns,) if self.turns is not None else ()),
+            *((self.outline,) if self.outline is not None else ()),
         )
         self.tree.setup(context)
 
@@ -408,6 +412,7 @@ class MissionStack:
             tree_file=spec.tree_file,
             turns=turn_plan(spec.config, world.config.vineyard.headland_m, navigator),
             headland_m=field_headland_m(world),
+            outline=OutlinePoints(tuple(world.outline_points())),
         )
         self.nav_frame = self.stack.nav_frame
         self.localization = self.stack.localization

@@ -288,6 +288,22 @@ class World:
                 )
         return out
 
+    def outline_points(self, step_m: float = 2.0) -> list[GeodeticPoint]:
+        """WGS84 points along every row's centre line, about ``step_m`` apart, ends included.
+
+        The field's outline as the field file gives it: a curved row bulges beyond
+        the chord of its ends (the waypoints) by its sagitta, L²κ/8.
+        """
+        out: list[GeodeticPoint] = []
+        for row in self.rows:
+            line = row.centerline
+            seg = np.hypot(*np.diff(line, axis=0).T)
+            arc = np.concatenate(([0.0], np.cumsum(seg)))
+            marks = np.arange(0.0, float(arc[-1]), step_m)
+            keep = np.unique(np.append(np.searchsorted(arc, marks), len(line) - 1))
+            out += [enu_to_geodetic(self.origin, float(x), float(y)) for x, y in line[keep]]
+        return out
+
     def waypoints(self) -> list[GeodeticPoint]:
         """WGS84 entry and exit of every row, in mission order (the GNSS baseline's file)."""
         return [w.point for w in self.mission_waypoints()]

@@ -135,3 +135,22 @@ def test_latched_travel_direction_survives_a_spun_robot() -> None:
     g = inrow_goal(robot, row_axes(lines, robot, sign=1), 2.0)
     assert g.x_m == pytest.approx(7.0)
     assert g.y_m == pytest.approx(-0.3 + (1.7 - 1.1) / 2.8)
+
+
+def test_walls_either_side_of_the_y_axis_average_to_the_row_between_them() -> None:
+    # A row bent to -88° in `local` (a long curved row): its walls fitted as y = m·x + q
+    # read -72° (m = -3.08) and, tilted the other way through the vertical, +77°
+    # (m = 4.33). As axes they are 31° apart around -87.5°, the row; their mean slope
+    # (+0.63, 32°) is not. The robot drives along -88° between them.
+    robot = Pose2D(0.0, 0.0, math.radians(-88.0))
+    m_left, m_right = math.tan(math.radians(77.0)), math.tan(math.radians(-72.0))
+    left = RowLine(m_left, -m_left, 0.8, 1.2)  # through (1, 0): the robot's left, east
+    right = RowLine(m_right, m_right, -1.2, -0.8)  # through (-1, 0)
+    axes = row_axes(RowLines(Header(0.0, "local"), left, right), robot)
+    # axial mean of 77° and -72° (= 108° as an axis): (77 + 108) / 2 = 92.5°, i.e. -87.5°
+    assert math.degrees(axes.heading_rad) == pytest.approx(-87.5, abs=1e-6)
+    # 1 m to each line through (±1, 0), measured perpendicular to each line
+    assert axes.d0_m == pytest.approx(abs(math.sin(math.radians(77.0))), abs=1e-9)
+    assert axes.d1_m == pytest.approx(abs(math.sin(math.radians(72.0))), abs=1e-9)
+    goal = inrow_goal(robot, axes, 2.0)
+    assert goal.y_m < -1.9  # ahead along the row, not off to the side

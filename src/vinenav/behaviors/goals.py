@@ -75,18 +75,32 @@ def _distance(line: RowLine, x_m: float, y_m: float) -> float:
 def row_axes(lines: RowLines, robot: Pose2D, *, sign: int | None = None) -> RowAxes:
     """Travel axes and (d0, d1) from the averaged lines (``left`` = the robot's left).
 
-    ``sign`` is the travel direction along x (+1/−1); None takes it from the robot's
-    heading (eq. 3.4).
+    The row's direction is eq. 3.3's mean slope m_avg, unless the two walls straddle
+    the frame's y axis (their angles θ = atan m more than 90° apart: slopes −3.0 and
+    +4.6, −72° and +77°, are 31° apart as lines), where a mean slope points nowhere
+    near the row (42° there): then the walls are averaged as axes,
+    ``½·atan2(Σ sin 2θ, Σ cos 2θ)`` (−87.5°). A row that bends through ±90° in
+    ``local`` (a long curved row) stays a row; every other case is the thesis'.
+
+    ``sign`` is the travel direction along x (+1/−1, eq. 3.4, latched at the row's
+    entry); None takes it from the robot's heading.
     """
     left, right = lines.left, lines.right
     if left is None or right is None:
         raise GoalComputationError("both row lines are needed to compute a goal")
-    m_avg = 0.5 * (left.m + right.m)
     if sign is None:
         sign = travel_sign(robot.yaw_rad)
     elif sign not in (1, -1):
         raise GoalComputationError(f"sign must be +1 or -1, got {sign}")
-    heading = math.atan2(sign * m_avg, float(sign))
+    theta_l, theta_r = math.atan(left.m), math.atan(right.m)
+    if abs(theta_l - theta_r) <= math.pi / 2.0:
+        axis = math.atan(0.5 * (left.m + right.m))  # eq. 3.3's mean slope
+    else:  # the walls straddle the frame's y axis: average them as axes
+        axis = 0.5 * math.atan2(
+            math.sin(2.0 * theta_l) + math.sin(2.0 * theta_r),
+            math.cos(2.0 * theta_l) + math.cos(2.0 * theta_r),
+        )
+    heading = axis if math.cos(axis) * sign >= 0.0 else wrap_angle(axis + math.pi)
     d0 = _distance(left, robot.x_m, robot.y_m)
     d1 = _distance(right, robot.x_m, robot.y_m)
     if sign != travel_sign(robot.yaw_rad):

@@ -188,7 +188,7 @@ def test_another_trial_in_the_same_directory_is_refused(
     assert "no trial.json" in capsys.readouterr().err
 
 
-TINY = ["--profile", "typical", "--km", "0.03", "--algorithms", "gnss,lidar", "--seed", "0"]
+TINY = ["--profile", "typical", "--km", "0.08", "--algorithms", "gnss,lidar", "--seed", "0"]
 TINY += ["--max-rows", "2", "--max-row-length", "8", "--jobs", "2"]
 
 
@@ -196,31 +196,36 @@ def _trial(out: Path) -> list[str]:
     return [sys.executable, "-m", "vinenav.cli.main", "trial", *TINY, "--out", str(out)]
 
 
-def test_killed_trial_resumes_to_the_uninterrupted_summary(tmp_path: Path) -> None:
-    ref, out = tmp_path / "ref", tmp_path / "killed"
-    done = subprocess.run(_trial(ref), cwd=ROOT, capture_output=True, text=True, check=False)
-    assert done.returncode == 0, done.stderr
-    proc = subprocess.Popen(
-        _trial(out), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
-    )
+def _resume(out: Path) -> list[str]:
+    return [sys.executable, "-m", "vinenav.cli.main", "trial", "--resume", "--out", str(out)]
+
+
+def _kill_after_a_new_run(cmd: list[str], out: Path, pause_s: float) -> None:
+    """Start ``cmd``, wait for one more finished run than before, ``pause_s`` more, kill -9."""
+    before = len(list(out.rglob("metrics.json")))
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 300.0
-    while not list(out.rglob("metrics.json")):
+    while len(list(out.rglob("metrics.json"))) <= before:
         assert proc.poll() is None, "the trial ended before it could be killed"
         assert time.monotonic() < deadline
         time.sleep(0.02)
-    time.sleep(random.Random(13).uniform(0.0, 1.0))  # a moment within the next runs
+    time.sleep(pause_s)  # a moment within the next runs
     assert proc.poll() is None, "the trial ended before it could be killed"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+
+
+def test_killed_trial_resumes_to_the_uninterrupted_summary(tmp_path: Path) -> None:
+    # killed with SIGKILL at three random moments, each after a run more has finished
+    ref, out = tmp_path / "ref", tmp_path / "killed"
+    done = subprocess.run(_trial(ref), cwd=ROOT, capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    moments = random.Random(13)
+    for k in range(3):
+        _kill_after_a_new_run(_trial(out) if k == 0 else _resume(out), out, moments.uniform(0, 1))
     finished = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
     assert not (out / "summary.json").exists()
-    resumed = subprocess.run(
-        [sys.executable, "-m", "vinenav.cli.main", "trial", "--resume", "--out", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    resumed = subprocess.run(_resume(out), cwd=ROOT, capture_output=True, text=True, check=False)
     assert resumed.returncode == 0, resumed.stderr
     for path, mtime in finished.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
@@ -232,5 +237,5 @@ def test_killed_trial_resumes_to_the_uninterrupted_summary(tmp_path: Path) -> No
     )
     summary = json.loads(_summary(out))
     assert [a["algorithm"] for a in summary["algorithms"]] == ["gnss", "lidar"]
-    assert all(a["km_autonomous"] >= 0.03 for a in summary["algorithms"])
+    assert all(a["km_autonomous"] >= 0.08 for a in summary["algorithms"])
     shutil.rmtree(ref)

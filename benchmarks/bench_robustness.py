@@ -161,7 +161,9 @@ def main(argv: list[str] | None = None) -> None:
         if args.report is not None:
             from benchmarks.robustness_report import write_report
 
-            write_report(rows, args.report, rows_per_world=n_rows, length_m=length)
+            write_report(
+                rows, args.report, rows_per_world=n_rows, length_m=length, long_rows=args.long
+            )
 
     if args.out is not None:
         go(args.out)

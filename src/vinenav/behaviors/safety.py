@@ -79,6 +79,15 @@ def stop_topic_port() -> Port:
     )
 
 
+def odom_pose(node: BtNode, tf: TfBuffer) -> Pose2D | None:
+    """The robot in the odometry frame, by ``node``'s ``odom_frame``/``robot_frame``
+    ports (None while TF lacks it)."""
+    try:
+        return tf.lookup(str(node.get_input("odom_frame")), str(node.get_input("robot_frame")))
+    except TfError:
+        return None
+
+
 class RowInSightCondition(BtNode):
     """SUCCESS while the robot in a row still sees one of its walls (issue 12, §3.2.2).
 
@@ -149,11 +158,8 @@ class RowInSightCondition(BtNode):
         if not bool(self.get_input("inrow")):
             self._inrow_since_s = None
             return Status.SUCCESS
-        try:
-            pose = self._tf.lookup(
-                str(self.get_input("odom_frame")), str(self.get_input("robot_frame"))
-            )
-        except TfError:
+        pose = odom_pose(self, self._tf)
+        if pose is None:
             return Status.FAILURE
         if self._inrow_since_s is None:
             self._inrow_since_s = now
@@ -227,11 +233,8 @@ class RowLengthCondition(BtNode):
         if not bool(self.get_input("inrow")):
             self._entry = None
             return Status.SUCCESS
-        try:
-            pose = self._tf.lookup(
-                str(self.get_input("odom_frame")), str(self.get_input("robot_frame"))
-            )
-        except TfError:
+        pose = odom_pose(self, self._tf)
+        if pose is None:
             return Status.FAILURE
         if self._entry is None:
             self._entry = pose

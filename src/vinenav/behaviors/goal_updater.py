@@ -45,8 +45,10 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import Header, PoseStamped, RowLines
+from vinenav.core.messages import Header, LaserScan, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
+from vinenav.perception import PerceptionConfig
+from vinenav.perception.headland import scan_headland_view, wall_axes
 
 
 class CustomGoalUpdaterAction(BtNode):
@@ -67,6 +69,8 @@ class CustomGoalUpdaterAction(BtNode):
             :class:`WaypointList` (the start row comes first), ``left`` without one.
         row_ends (in, int, default ``{row_ends}``): row ends detected so far; the
             k-th turn goes to the first side for odd k, the other for even k.
+        scan_topic (in, str, default ``/scan``): with a TurnPlan, where the walls end
+            is read from this scan (the headland test, :func:`wall_end_m`).
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
@@ -92,6 +96,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("entry_distance_m", float, default=1.5, description="m, entry goal beyond G_N"),
         input_port("first_turn", str, default="auto", description="left | right | auto"),
         input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
+        input_port("scan_topic", str, default="/scan", description="LaserScan (wall ends)"),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
 
@@ -106,11 +111,41 @@ class CustomGoalUpdaterAction(BtNode):
         plan = context.get(WaypointList)
         self._plan = plan
         self._turns = context.get(TurnPlan)
+        self._headland = (context.get(PerceptionConfig) or PerceptionConfig()).end_of_row
         self.last_turn: TurnShape | None = None
         try:
             self._planned_turn: TurnSide = first_turn_side(plan) if plan else "left"
         except WaypointsError as err:
             raise self.error(f"first_turn auto: {err}") from err
+
+    def wall_end_m(
+        self, lines: RowLines, robot: Pose2D, axes: RowAxes, reach_m: float
+    ) -> float | None:
+        """Along-row distance (m) from the robot to where its walls end.
+
+        The nearer of the row lines' far end and, when it sees the end within
+        ``reach_m``, the headland test of :mod:`vinenav.perception.headland` on the
+        latest scan (free ground on both sides, across two walls each, over
+        ``near_end_min_m``). The lines alone run on across a short headland into an
+        aligned neighbouring block's walls, which would start the turn up to
+        ``reach_m`` too late; the test alone reads the end to its 0.25 m bins.
+        """
+        from_lines = wall_end_ahead_m(lines, robot, axes, travel_sign(robot.yaw_rad))
+        scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
+        walls = wall_axes(lines, robot)
+        if scan is None or walls is None:
+            return from_lines
+        try:
+            base_laser = self._tf.lookup(str(self.get_input("robot_frame")), scan.header.frame_id)
+        except TfError:
+            return from_lines
+        hl = self._headland.headland_test
+        view = scan_headland_view(
+            scan, base_laser, walls, hl, reach_m=reach_m, min_free_m=hl.near_end_min_m
+        )
+        if not math.isfinite(view.end_m):
+            return from_lines
+        return view.end_m if from_lines is None else min(view.end_m, from_lines)
 
     def _headland_turn(
         self, lines: RowLines, robot: Pose2D, axes: RowAxes, turn: int, first_left: bool
@@ -123,7 +158,7 @@ class CustomGoalUpdaterAction(BtNode):
         shape = turn_shape(
             axes,
             turn_left=left,
-            end_ahead_m=wall_end_ahead_m(lines, robot, axes, travel_sign(robot.yaw_rad)),
+            end_ahead_m=self.wall_end_m(lines, robot, axes, plan.config.row_end_ahead_max_m),
             spacing_m=plan_spacing_m(self._plan, turn),
             plan=plan,
             max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,

@@ -27,8 +27,6 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
-import numpy as np
-
 from vinenav.behaviors.goals import travel_sign
 from vinenav.behaviors.waypoints import WaypointList, row_chords_m
 from vinenav.bt.context import BtContext
@@ -40,9 +38,7 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, PointCloud2, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import EndOfRowDetector, EndOfRowEvent, PerceptionConfig, RowLinesFilter
-from vinenav.perception.box_filter import valid_beams
-from vinenav.perception.headland import HeadlandView, headland_view, wall_axes
-from vinenav.perception.projection import transform_xy
+from vinenav.perception.headland import HeadlandView, scan_headland_view, wall_axes
 
 
 class RowLinesNodeAction(BtNode):
@@ -95,6 +91,9 @@ class RowLinesNodeAction(BtNode):
         self._last_raw: RowLines | None = None
         self._last_used_stamp_s: float | None = None
         self._needs_end_reset = True
+        #: m, path driven since the navigation frame last moved (the row's entry).
+        self.travelled_m = 0.0
+        self._travel: tuple[Pose2D, Pose2D] | None = None  # frame pose, robot at last tick
         #: Every end-of-row detection of the mission (for the record).
         self.events: list[EndOfRowEvent] = []
         self._bus.subscribe(str(self.get_input("input_topic")), self._on_raw)
@@ -122,6 +121,7 @@ class RowLinesNodeAction(BtNode):
             robot = self._tf.lookup(self._frame, self._robot_frame)
         except TfError:
             return Status.FAILURE
+        self._drive(robot)
         if self._needs_end_reset:
             self._end.reset(travel_sign(robot.yaw_rad))
             self._needs_end_reset = False
@@ -164,19 +164,37 @@ class RowLinesNodeAction(BtNode):
             base_laser = self._tf.lookup(self._robot_frame, scan.header.frame_id)
         except TfError:
             return None
-        valid = valid_beams(scan)
-        angles = scan.angles_rad()[valid]
-        ranges = scan.ranges[valid]
-        xy = transform_xy(base_laser, ranges * np.cos(angles), ranges * np.sin(angles))
         cfg = self._end.config
         hl = cfg.headland_test
-        free_m = hl.near_end_min_m if self._near_planned_end(robot) else hl.headland_min_m
-        return headland_view(
-            xy[0], xy[1], axes, hl, reach_m=cfg.x_end_threshold_m, min_free_m=free_m
+        free_m = hl.near_end_min_m if self._near_planned_end() else hl.headland_min_m
+        return scan_headland_view(
+            scan, base_laser, axes, hl, reach_m=cfg.x_end_threshold_m, min_free_m=free_m
         )
 
-    def _near_planned_end(self, robot: Pose2D) -> bool:
-        """True within ``near_end_window_m`` of the planned row's chord (False without a plan)."""
+    def _drive(self, robot: Pose2D) -> None:
+        """Add the step since the last tick to ``travelled_m``; restart it when the
+        navigation frame moves (a new row's entry)."""
+        try:
+            frame_pose = self._tf.lookup("map", self._frame)
+        except TfError:
+            return
+        last = self._travel
+        if last is not None and last[0] == frame_pose:
+            self.travelled_m += math.hypot(robot.x_m - last[1].x_m, robot.y_m - last[1].y_m)
+        elif last is not None:
+            self.travelled_m = math.hypot(robot.x_m, robot.y_m)
+        self._travel = (frame_pose, robot)
+
+    def _near_planned_end(self) -> bool:
+        """True once the path driven since the row's entry comes within
+        ``near_end_window_m`` of the planned row's chord (False without a plan).
+
+        The path, not the displacement in the navigation frame: odometry's heading
+        drifts (the IMU's yaw-rate bias, a skid-steer track error), which bends the
+        odometry path and shortens its chord (3.5 m over a 100 m row bent 57°), while
+        the distance the wheels measure stays within a fraction of a percent. The path
+        is never shorter than the chord, so the shorter test is never opened late.
+        """
         try:
             k = int(self.get_input("row_ends"))
         except PortError:  # a tree without the down counter's key: no plan position
@@ -184,4 +202,4 @@ class RowLinesNodeAction(BtNode):
         if not 0 <= k < len(self._chords_m):
             return False
         window = self._end.config.headland_test.near_end_window_m
-        return math.hypot(robot.x_m, robot.y_m) >= self._chords_m[k] - window
+        return self.travelled_m >= self._chords_m[k] - window

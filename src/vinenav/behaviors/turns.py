@@ -20,9 +20,9 @@ robot knows of the field::
   centre line; without a plan (or one the sensed corridor contradicts) the thesis'
   2·d0.
 - **Exit E**: the turn starts ``clearance_m`` beyond the end of the walls the robot
-  sees (at most ``row_end_ahead_max_m`` ahead: where the end-of-row test fires), so
-  the body clears the last plant's canopy; never farther than the tree's
-  ``exit_distance_m``.
+  sees (in its scan, by the headland test, else the row lines' far end; at most
+  ``row_end_ahead_max_m`` ahead: where the end-of-row test fires), so the body clears
+  the last plant's canopy; never farther than the tree's ``exit_distance_m``.
 - **Arc radius ρ**: D/2 (the thesis' half circle) when ``clearance + D/2`` plus the
   speed's overshoot ``speed · overshoot_s`` stays ``headland_margin_m`` inside the
   headland (counted from the plan's row end, up to ``wall_overhang_m`` before the

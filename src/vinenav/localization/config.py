@@ -62,12 +62,11 @@ class InitialSigmaConfig(ConfigModel):
         """Diagonal of the initial covariance, with optional position and yaw σ overrides."""
         p = self.position_m if position_m is None else position_m
         a = self.yaw_rad if yaw_rad is None else yaw_rad
-        return (
-            np.array(
-                [p, p, a, self.speed_mps, self.speed_mps, self.yaw_rate_radps, self.gyro_bias_radps]
-            )
-            ** 2
+        sigmas = np.array(
+            [p, p, a, self.speed_mps, self.speed_mps, self.yaw_rate_radps, self.gyro_bias_radps]
         )
+        variances: np.ndarray = np.square(sigmas)
+        return variances
 
 
 class SensorNoiseConfig(ConfigModel):

@@ -35,9 +35,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vinenav.core.geometry import Pose2D, wrap_angle
-from vinenav.core.messages import RowLines
+from vinenav.core.messages import LaserScan, RowLines
+from vinenav.perception.box_filter import valid_beams
 from vinenav.perception.config import HeadlandConfig
 from vinenav.perception.line_fit import signed_lateral_offset_m
+from vinenav.perception.projection import transform_xy
 from vinenav.perception.row_filter import line_heading_rad
 
 FloatArray = NDArray[np.float64]
@@ -147,3 +149,21 @@ def headland_view(
         end = _first_free_run_m(counts >= cfg.min_bin_points, run_bins, s_lo, bin_m)
         ends.append(end if end <= reach_m else math.inf)
     return HeadlandView(ends[0], ends[1])
+
+
+def scan_headland_view(
+    scan: LaserScan,
+    base_laser: Pose2D,
+    axes: WallAxes,
+    cfg: HeadlandConfig,
+    *,
+    reach_m: float,
+    min_free_m: float | None = None,
+) -> HeadlandView:
+    """:func:`headland_view` of a LaserScan whose frame sits at ``base_laser`` in the
+    robot's frame (the valid beams only)."""
+    valid = valid_beams(scan)
+    angles = scan.angles_rad()[valid]
+    ranges = scan.ranges[valid]
+    xy = transform_xy(base_laser, ranges * np.cos(angles), ranges * np.sin(angles))
+    return headland_view(xy[0], xy[1], axes, cfg, reach_m=reach_m, min_free_m=min_free_m)

@@ -1,0 +1,110 @@
+"""Where the headland turn starts when an aligned block's walls continue the row, and
+the path the row-lines node measures for its near-end window (issue 12).
+
+The robot stands in its row's centre at x = 18 m heading +x in ``local``; the walls
+(y = ±1.4 m and the next ones at ±4.2 m) end at x = 18.3 m, and an aligned
+neighbouring block resumes them 2.5 m further (x = 20.8 m). The row lines, fitted on a
+window that reaches into the next block, run on to x = 20 m. Hand-computed: the scan's
+headland test puts the wall end at the first 0.25 m bin past the last point, 0.5 m
+ahead of the robot (nearer than the lines' end), so the exit goal is 0.5 + clearance
+(0.35 m) ahead: x = 18.85 m.
+From the lines alone, the end would be capped at row_end_ahead_max_m (0.6 m) and the
+turn would start at x = 18.95 m; without a scan that is what the planner falls back to.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.perception.synthetic import point_scan
+from vinenav.behaviors import CustomGoalUpdaterAction, RowLinesNodeAction
+from vinenav.behaviors.turns import TurnConfig, TurnPlan
+from vinenav.bt import Blackboard, BtContext
+from vinenav.core.bus import Bus
+from vinenav.core.clock import Clock
+from vinenav.core.geometry import Pose2D
+from vinenav.core.messages import Header, RowLine, RowLines
+from vinenav.core.tf import TfBuffer
+
+ROBOT_X_M = 18.0
+WALL_END_X_M = 18.3
+NEXT_BLOCK_X_M = 20.8
+
+
+def _wall_points() -> np.ndarray:
+    """(x, y) of every wall point in the robot's (and laser's) frame."""
+    x = np.concatenate(
+        [np.arange(12.0, WALL_END_X_M + 1e-9, 0.1), np.arange(NEXT_BLOCK_X_M, 26.0, 0.1)]
+    )
+    points = [np.column_stack([x - ROBOT_X_M, np.full(len(x), y)]) for y in (1.4, -1.4, 4.2, -4.2)]
+    return np.concatenate(points)
+
+
+def _exit_x_m(*, with_scan: bool, lines_end_x_m: float = 20.0) -> float:
+    clock, bus, tf = Clock(), Bus(), TfBuffer()
+    bb = Blackboard()
+    plan = TurnPlan(TurnConfig(), headland_m=2.5, speed_mps=0.5, half_width_m=0.2159)
+    ctx = BtContext.of(clock, bus, tf, plan, blackboard=bb)
+    tf.set_transform("map", "local", Pose2D(), 0.0)
+    tf.set_transform("local", "base_link", Pose2D(ROBOT_X_M, 0.0, 0.0), 0.0)
+    tf.set_transform("base_link", "laser", Pose2D(), 0.0)
+    bus.publish(
+        "/row_lines",
+        RowLines(
+            Header(0.0, "local"),
+            RowLine(0.0, 1.4, 0.0, lines_end_x_m),
+            RowLine(0.0, -1.4, 0.0, lines_end_x_m),
+        ),
+    )
+    if with_scan:
+        bus.publish("/scan", point_scan(_wall_points()))
+    bb.set("inrow", False)
+    bb.set("row_ends", 1)
+    node = CustomGoalUpdaterAction()
+    attrs = {"inrow": "false", "frame_id": "local", "extra_goals": "true", "first_turn": "left"}
+    node.bind(bb, attrs)
+    node.setup(context=ctx)
+    for _ in node.tick():
+        pass
+    goals = bb.get("goals")
+    return float(goals[0].pose.x_m)
+
+
+def test_the_turn_starts_past_the_wall_end_the_scan_shows_not_the_lines_far_end() -> None:
+    assert _exit_x_m(with_scan=True) == pytest.approx(ROBOT_X_M + 0.5 + 0.35)
+
+
+def test_lines_ending_nearer_than_the_scans_bin_boundary_are_used() -> None:
+    assert _exit_x_m(with_scan=True, lines_end_x_m=18.2) == pytest.approx(18.2 + 0.35)
+
+
+def test_without_a_scan_the_lines_far_end_capped_at_the_end_test_reach_is_used() -> None:
+    assert _exit_x_m(with_scan=False) == pytest.approx(ROBOT_X_M + 0.6 + 0.35)
+
+
+def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> None:
+    """The near-end window reads the path driven, which odometry's heading drift leaves
+    intact: a quarter circle of radius 10 m is 15.71 m of path for a 14.14 m chord."""
+    clock, bus, tf = Clock(), Bus(), TfBuffer()
+    bb = Blackboard()
+    bb.set("row_ends", 0)
+    ctx = BtContext.of(clock, bus, tf, blackboard=bb)
+    node = RowLinesNodeAction()
+    node.bind(bb, {"frame_id": "local"})
+    node.setup(context=ctx)
+    tf.set_transform("map", "local", Pose2D(), 0.0)
+    for k in range(91):  # 1° steps along the quarter circle x = 10 sin θ, y = 10 (1 − cos θ)
+        theta = np.radians(k)
+        tf.set_transform(
+            "local", "base_link", Pose2D(10 * np.sin(theta), 10 * (1 - np.cos(theta)), theta), 0.0
+        )
+        for _ in node.tick():
+            pass
+    assert node.travelled_m == pytest.approx(10 * np.pi / 2, rel=1e-4)
+    # a new row: the navigation frame moves to the robot, the path restarts there
+    tf.set_transform("map", "local", Pose2D(10.0, 10.0, np.pi / 2), 0.0)
+    tf.set_transform("local", "base_link", Pose2D(1.0, 0.0, 0.0), 0.0)
+    for _ in node.tick():
+        pass
+    assert node.travelled_m == pytest.approx(1.0)

@@ -132,7 +132,7 @@ def test_latched_travel_direction_survives_a_spun_robot() -> None:
     # The robot was spun 120° by a recovery but the row is still driven toward +x.
     robot = Pose2D(5.0, -0.3, math.radians(120.0))
     lines = _lines(-1.4, 1.4)  # RowLines from the spun robot: its left is the −y line
-    g = inrow_goal(robot, row_axes(lines, robot, sign=1), 2.0)
+    g = inrow_goal(robot, row_axes(lines, robot, toward_rad=0.0), 2.0)
     assert g.x_m == pytest.approx(7.0)
     assert g.y_m == pytest.approx(-0.3 + (1.7 - 1.1) / 2.8)
 
@@ -154,3 +154,16 @@ def test_walls_either_side_of_the_y_axis_average_to_the_row_between_them() -> No
     assert axes.d1_m == pytest.approx(abs(math.sin(math.radians(72.0))), abs=1e-9)
     goal = inrow_goal(robot, axes, 2.0)
     assert goal.y_m < -1.9  # ahead along the row, not off to the side
+
+
+def test_a_row_near_the_frames_y_axis_is_driven_the_way_the_robot_heads() -> None:
+    # The far end of a long bent row in `local`: the walls run at 82°, the robot heads
+    # 92°. The x component's sign (eq. 3.4) is -1 for the robot and +1 for the walls,
+    # which reversed the turn; the travel is the axis direction nearer the heading: 82°.
+    m = math.tan(math.radians(82.0))
+    robot = Pose2D(0.0, 0.0, math.radians(92.0))
+    off = 1.1 * math.hypot(1.0, m)  # lines 1.1 m either side of the robot
+    axes = row_axes(_lines(off, -off, m), robot)
+    assert math.degrees(axes.heading_rad) == pytest.approx(82.0)
+    goal = inrow_goal(robot, axes, 2.0)
+    assert goal.y_m == pytest.approx(2.0 * math.sin(math.radians(82.0)), abs=0.05)

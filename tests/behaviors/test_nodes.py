@@ -6,6 +6,7 @@ Tables read ``tick. node status - outputs``, as in py_trees' tests.
 from __future__ import annotations
 
 import enum
+import math
 from typing import Any
 
 import pytest
@@ -154,6 +155,57 @@ def test_fixed_frame_copies_once_and_publishes_every_tick(env: Any) -> None:
     # 3. update (row entry) → S, local follows the robot
     assert _tick(first) is S
     assert _same(tf.lookup("map", "local"), Pose2D(5.0, 2.0, 0.0))
+
+
+def _row_at(bus: Bus, angle_deg: float, stamp_s: float) -> None:
+    """Row lines 1.1 m either side of local's origin, running at ``angle_deg`` in local."""
+    m = math.tan(math.radians(angle_deg))
+    q = 1.1 * math.hypot(1.0, m)
+    bus.publish(
+        "/row_lines",
+        RowLines(Header(stamp_s, "local"), RowLine(m, q, 0.0, 5.0), RowLine(m, -q, 0.0, 5.0)),
+    )
+
+
+def test_fixed_frame_follows_a_row_that_bends_past_the_heading_limit(env: Any) -> None:
+    bb, ctx, bus, tf, clock, _nav = env
+    tf.set_transform("map", "base_link", Pose2D(0.0, 0.0, 0.0), 0.0)
+    first = _node(FixedFramePubNodeAction, bb, ctx, update="true")
+    follow = _node(FixedFramePubNodeAction, bb, ctx, follow="{inrow}", max_heading_deg="45")
+    assert _tick(first) is S
+    bb.set("inrow", True)
+    assert _tick(follow) is S
+    clock.advance(1.0)
+    # 1. the row runs at 40° in local 12 m on: within the limit, local stays
+    tf.set_transform("map", "base_link", Pose2D(12.0, 3.0, math.radians(45.0)), 1.0)
+    _row_at(bus, 40.0, 1.0)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D())
+    # 2. at 50° with the robot driving along it (55°): local moves to the robot, turned
+    #    onto the row (50°, not the robot's heading)
+    tf.set_transform("map", "base_link", Pose2D(12.0, 3.0, math.radians(55.0)), 1.0)
+    _row_at(bus, 50.0, 1.0)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D(12.0, 3.0, math.radians(50.0)))
+    # 3. the same lines again (fitted in local's former pose) do not turn it twice
+    clock.advance(0.1)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D(12.0, 3.0, math.radians(50.0)))
+    # 4. 50° more 4 m on is 0.22 1/m, no row bends so fast (a spin swung the lines): stays
+    clock.advance(0.1)
+    tf.set_transform("map", "base_link", Pose2D(14.0, 6.5, math.radians(100.0)), 2.0)
+    _row_at(bus, 50.0, 2.0)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D(12.0, 3.0, math.radians(50.0)))
+    # 5. 10 m on but the robot heads across the lines (70° off): not driven along, stays
+    tf.set_transform("map", "base_link", Pose2D(16.0, 12.0, math.radians(170.0)), 2.0)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D(12.0, 3.0, math.radians(50.0)))
+    # 6. in a turn (inrow false) the frame holds whatever the lines say
+    bb.set("inrow", False)
+    tf.set_transform("map", "base_link", Pose2D(16.0, 12.0, math.radians(100.0)), 2.0)
+    assert _tick(follow) is S
+    assert _same(tf.lookup("map", "local"), Pose2D(12.0, 3.0, math.radians(50.0)))
 
 
 def test_fixed_frame_fails_without_the_source_frames(env: Any) -> None:

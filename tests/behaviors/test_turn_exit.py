@@ -84,8 +84,8 @@ def test_without_a_scan_the_lines_far_end_capped_at_the_end_test_reach_is_used()
 
 
 def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> None:
-    """The near-end window reads the path driven, which odometry's heading drift leaves
-    intact: a quarter circle of radius 10 m is 15.71 m of path for a 14.14 m chord."""
+    """The near-end window reads the path driven in map, which odometry's heading drift
+    leaves intact: a quarter circle of radius 10 m is 15.71 m of path for a 14.14 m chord."""
     clock, bus, tf = Clock(), Bus(), TfBuffer()
     bb = Blackboard()
     bb.set("row_ends", 0)
@@ -102,8 +102,16 @@ def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> N
         for _ in node.tick():
             pass
     assert node.travelled_m == pytest.approx(10 * np.pi / 2, rel=1e-4)
-    # a new row: the navigation frame moves to the robot, the path restarts there
+    # the frame turning with the row changes nothing; a new row (row_ends) restarts it
     tf.set_transform("map", "local", Pose2D(10.0, 10.0, np.pi / 2), 0.0)
+    tf.set_transform("local", "base_link", Pose2D(0.0, 0.0, 0.0), 0.0)  # still (10, 10)
+    for _ in node.tick():
+        pass
+    assert node.travelled_m == pytest.approx(10 * np.pi / 2, rel=1e-4)
+    bb.set("row_ends", 1)
+    for _ in node.tick():
+        pass
+    assert node.travelled_m == 0.0
     tf.set_transform("local", "base_link", Pose2D(1.0, 0.0, 0.0), 0.0)
     for _ in node.tick():
         pass

@@ -133,3 +133,27 @@ def test_gates_work_in_the_robots_axes_for_a_row_across_the_frame() -> None:
     for offset_m, accepted in ((1.7, False), (1.4, True)):
         lines = RowLines(Header(9.0, "map"), _steep(60.0, offset_m, robot), None)
         assert flt.update(lines, robot).left_accepted is accepted
+
+
+def test_reframe_keeps_the_window_and_moves_its_lines_into_the_new_frame() -> None:
+    # Walls y = ±1.4 for x ∈ [-2, 6] in the old frame; the new frame sits at (4, 0)
+    # turned 30°, so an old point (x, y) is R(−30°)·((x, y) − (4, 0)) in it, and the
+    # walls run at −30° there.
+    flt = RowLinesFilter(RowLinesFilterConfig(window_size=4))
+    for _ in range(3):
+        flt.update(_lines(), Pose2D())
+    turn = math.radians(30.0)
+    flt.reframe(Pose2D(4.0, 0.0, turn))
+    assert flt.samples == (3, 3)
+    left = flt.average().left
+    assert left is not None
+    c, s = math.cos(turn), math.sin(turn)
+
+    def new(x: float, y: float) -> tuple[float, float]:
+        return (c * (x - 4.0) + s * y, -s * (x - 4.0) + c * y)
+
+    (x0, y0), (x1, y1) = new(-2.0, 1.4), new(6.0, 1.4)
+    assert left.m == pytest.approx((y1 - y0) / (x1 - x0))
+    assert left.y_at(x0) == pytest.approx(y0)
+    assert (left.x_min_m, left.x_max_m) == pytest.approx((x0, x1))
+    assert left.m == pytest.approx(-math.tan(turn))  # the wall at −30° to the new x axis

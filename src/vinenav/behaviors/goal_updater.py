@@ -23,7 +23,6 @@ from vinenav.behaviors.goals import (
     endrow_goals,
     inrow_goal,
     row_axes,
-    travel_sign,
     turn_is_left,
 )
 from vinenav.behaviors.turns import (
@@ -51,6 +50,12 @@ from vinenav.perception import PerceptionConfig
 from vinenav.perception.headland import scan_headland_view, wall_axes
 
 
+def _well_conditioned(lines: RowLines) -> bool:
+    """Both lines within 45° of the frame's x axis (|m| ≤ 1), where y = m·x + q and
+    its x extent place the walls' ends well."""
+    return all(line is not None and abs(line.m) <= 1.0 for line in (lines.left, lines.right))
+
+
 class CustomGoalUpdaterAction(BtNode):
     """Updates goals based on current navigation data (Table 3.1).
 
@@ -74,7 +79,9 @@ class CustomGoalUpdaterAction(BtNode):
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
-    robot's heading on the row's first tick and kept for the row. End-row goals are
+    robot's heading on the row's first tick and then follows the lines' axis from tick
+    to tick (the direction nearer the last one), so it holds along a row that bends
+    through the frame's y axis and after a recovery spins the robot. End-row goals are
     computed once per turn (per ``row_ends`` value): a retried end
     row gets the same goals. Returns SUCCESS with the goals written; FAILURE without
     both row lines or TF.
@@ -107,7 +114,7 @@ class CustomGoalUpdaterAction(BtNode):
         self._endrow_turn: int | None = None
         self._endrow_goals: list[PoseStamped] = []
         self._inrow_turn: int | None = None
-        self._inrow_sign = 1
+        self._inrow_heading_map_rad = 0.0  # the row's travel direction, in map
         plan = context.get(WaypointList)
         self._plan = plan
         self._turns = context.get(TurnPlan)
@@ -128,9 +135,11 @@ class CustomGoalUpdaterAction(BtNode):
         latest scan (free ground on both sides, across two walls each, over
         ``near_end_min_m``). The lines alone run on across a short headland into an
         aligned neighbouring block's walls, which would start the turn up to
-        ``reach_m`` too late; the test alone reads the end to its 0.25 m bins.
+        ``reach_m`` too late; the test alone reads the end to its 0.25 m bins. Lines
+        steeper than 45° in the frame (y = m·x + q, |m| > 1: the far end of a long bent
+        row) place their ends by extrapolating a steep slope and are not used.
         """
-        from_lines = wall_end_ahead_m(lines, robot, axes, travel_sign(robot.yaw_rad))
+        from_lines = wall_end_ahead_m(lines, robot, axes)
         scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
         walls = wall_axes(lines, robot)
         if scan is None or walls is None:
@@ -145,7 +154,9 @@ class CustomGoalUpdaterAction(BtNode):
         )
         if not math.isfinite(view.end_m):
             return from_lines
-        return view.end_m if from_lines is None else min(view.end_m, from_lines)
+        if from_lines is None or not _well_conditioned(lines):
+            return view.end_m
+        return min(view.end_m, from_lines)
 
     def _headland_turn(
         self, lines: RowLines, robot: Pose2D, axes: RowAxes, turn: int, first_left: bool
@@ -186,6 +197,8 @@ class CustomGoalUpdaterAction(BtNode):
             return Status.FAILURE
         try:
             robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
+            # kept in map: the frame may turn with a bending row (FixedFramePubNodeAction)
+            frame_yaw = self._tf.lookup("map", frame).yaw_rad if frame != "map" else 0.0
         except TfError:
             return Status.FAILURE
         inrow = bool(self.get_input("inrow"))
@@ -202,11 +215,15 @@ class CustomGoalUpdaterAction(BtNode):
             raise self.error(f"first_turn must be left, right or auto, got {first!r}")
         try:
             if inrow and turn != self._inrow_turn:
-                # A new row: its travel direction is latched from the heading at entry,
-                # so a recovery that spins the robot never reverses it (eq. 3.4).
-                self._inrow_turn, self._inrow_sign = turn, travel_sign(robot.yaw_rad)
-            axes = row_axes(lines, robot, sign=self._inrow_sign if inrow else None)
+                # A new row: its travel direction is latched from the heading at entry
+                # and then follows the row as it bends, so a recovery that spins the
+                # robot never reverses it (eq. 3.4).
+                self._inrow_turn = turn
+                self._inrow_heading_map_rad = robot.yaw_rad + frame_yaw
+            toward = self._inrow_heading_map_rad - frame_yaw if inrow else None
+            axes = row_axes(lines, robot, toward_rad=toward)
             if inrow:
+                self._inrow_heading_map_rad = axes.heading_rad + frame_yaw
                 poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
             elif self._turns is None:
                 extra = bool(self.get_input("extra_goals"))

@@ -72,7 +72,19 @@ def _distance(line: RowLine, x_m: float, y_m: float) -> float:
     return abs(line.m * x_m - y_m + line.q_m) / math.hypot(line.m, 1.0)
 
 
-def row_axes(lines: RowLines, robot: Pose2D, *, sign: int | None = None) -> RowAxes:
+def lines_axis_rad(left: RowLine, right: RowLine) -> float:
+    """The row's axis (rad, in (−π/2, π/2]) from its two walls: see :func:`row_axes`."""
+    theta_l, theta_r = math.atan(left.m), math.atan(right.m)
+    if abs(theta_l - theta_r) <= math.pi / 2.0:
+        return math.atan(0.5 * (left.m + right.m))  # eq. 3.3's mean slope
+    # the walls straddle the frame's y axis: average them as axes
+    return 0.5 * math.atan2(
+        math.sin(2.0 * theta_l) + math.sin(2.0 * theta_r),
+        math.cos(2.0 * theta_l) + math.cos(2.0 * theta_r),
+    )
+
+
+def row_axes(lines: RowLines, robot: Pose2D, *, toward_rad: float | None = None) -> RowAxes:
     """Travel axes and (d0, d1) from the averaged lines (``left`` = the robot's left).
 
     The row's direction is eq. 3.3's mean slope m_avg, unless the two walls straddle
@@ -82,28 +94,23 @@ def row_axes(lines: RowLines, robot: Pose2D, *, sign: int | None = None) -> RowA
     ``½·atan2(Σ sin 2θ, Σ cos 2θ)`` (−87.5°). A row that bends through ±90° in
     ``local`` (a long curved row) stays a row; every other case is the thesis'.
 
-    ``sign`` is the travel direction along x (+1/−1, eq. 3.4, latched at the row's
-    entry); None takes it from the robot's heading.
+    Of the axis' two directions the travel is the one nearer ``toward_rad`` (default:
+    the robot's heading; the goal updater passes the travel direction latched at the
+    row's entry and followed along the row). Eq. 3.4's sign of the x component says the
+    same wherever the row runs near the frame's x axis, but nothing where it runs near
+    its y axis (the end of a row bent 57°, entered 30° off): there it reversed turns.
     """
     left, right = lines.left, lines.right
     if left is None or right is None:
         raise GoalComputationError("both row lines are needed to compute a goal")
-    if sign is None:
-        sign = travel_sign(robot.yaw_rad)
-    elif sign not in (1, -1):
-        raise GoalComputationError(f"sign must be +1 or -1, got {sign}")
-    theta_l, theta_r = math.atan(left.m), math.atan(right.m)
-    if abs(theta_l - theta_r) <= math.pi / 2.0:
-        axis = math.atan(0.5 * (left.m + right.m))  # eq. 3.3's mean slope
-    else:  # the walls straddle the frame's y axis: average them as axes
-        axis = 0.5 * math.atan2(
-            math.sin(2.0 * theta_l) + math.sin(2.0 * theta_r),
-            math.cos(2.0 * theta_l) + math.cos(2.0 * theta_r),
-        )
-    heading = axis if math.cos(axis) * sign >= 0.0 else wrap_angle(axis + math.pi)
+    toward = robot.yaw_rad if toward_rad is None else toward_rad
+    if not math.isfinite(toward):
+        raise GoalComputationError(f"toward_rad must be finite, got {toward}")
+    axis = lines_axis_rad(left, right)
+    heading = axis if math.cos(axis - toward) >= 0.0 else wrap_angle(axis + math.pi)
     d0 = _distance(left, robot.x_m, robot.y_m)
     d1 = _distance(right, robot.x_m, robot.y_m)
-    if sign != travel_sign(robot.yaw_rad):
+    if math.cos(heading - robot.yaw_rad) < 0.0:
         d0, d1 = d1, d0  # RowLines' left/right follow the heading; the axes the travel
     if not (math.isfinite(d0) and math.isfinite(d1)) or d0 + d1 <= 0.0:
         raise GoalComputationError(f"degenerate row-line distances d0={d0}, d1={d1}")

@@ -2,9 +2,11 @@
 
 Every ``/row_lines_raw`` message feeds the EMA filter (eq. 3.1–3.2) as it arrives, so
 the window fills during the settling delay too. The filter (and the end-of-row
-detector) restart when the navigation frame moves (``local`` recomputed at a row
-entry) or when raw lines resume after a pause (clustering is disabled in the turns):
-both mean a new row.
+detector) restart when raw lines resume after a pause (clustering is disabled in the
+turns, and ``local`` is recomputed at the next row's entry): a new row. When the
+navigation frame moves without a pause (it turned with a bending row,
+``FixedFramePubNodeAction`` ``follow``), the filter's window is re-expressed in the
+new frame instead and the end-of-row detector restarts.
 
 On each tick the node publishes the averaged lines (``/row_lines``) and the artificial
 wall cloud (``/row_walls``, N points per line between x_min and x_max) and, with
@@ -16,8 +18,9 @@ both of whose walls held ``min_samples`` samples (a stray line at the row's end 
 restart a window; the walls it replaced still tell where the row runs). Near the
 planned row end — the robot has come within ``near_end_window_m`` of the row's chord
 from the mission's :class:`WaypointList` (the k-th row of the plan for ``row_ends`` =
-k), measured as the crow flies from the row's entry in the navigation frame
-(``local`` is set at the entry) — a shorter free stretch is a headland: a 2.5 m
+k), measured as the path driven in ``map`` since ``row_ends`` last changed (odometry's
+heading drifts and bends the chord; the wheels' distance holds) — a shorter free
+stretch is a headland: a 2.5 m
 headland before an aligned block leaves 2.0 m of free ground, which two missing
 plants in a row also leave, so only there is the shorter test trusted.
 """
@@ -91,9 +94,9 @@ class RowLinesNodeAction(BtNode):
         self._last_raw: RowLines | None = None
         self._last_used_stamp_s: float | None = None
         self._needs_end_reset = True
-        #: m, path driven since the navigation frame last moved (the row's entry).
+        #: m, path driven in ``map`` since ``row_ends`` last changed (the row's entry).
         self.travelled_m = 0.0
-        self._travel: tuple[Pose2D, Pose2D] | None = None  # frame pose, robot at last tick
+        self._travel: tuple[int | None, Pose2D] | None = None  # row_ends, robot in map
         #: Every end-of-row detection of the mission (for the record).
         self.events: list[EndOfRowEvent] = []
         self._bus.subscribe(str(self.get_input("input_topic")), self._on_raw)
@@ -108,11 +111,15 @@ class RowLinesNodeAction(BtNode):
             return
         last = self._last_raw
         gap = last is None or msg.header.stamp_s - last.header.stamp_s > self._gap_s
-        if gap or frame_pose != self._frame_pose:
+        if gap or self._frame_pose is None:
             self._filter.reset()
             self._good = None
             self._needs_end_reset = True
-            self._frame_pose = frame_pose
+        elif frame_pose != self._frame_pose:  # the frame turned with the row: same row
+            self._filter.reframe(self._frame_pose.inverse().compose(frame_pose))
+            self._good = None
+            self._needs_end_reset = True
+        self._frame_pose = frame_pose
         self._filter.update(msg, robot)
         self._last_raw = msg
 
@@ -121,7 +128,7 @@ class RowLinesNodeAction(BtNode):
             robot = self._tf.lookup(self._frame, self._robot_frame)
         except TfError:
             return Status.FAILURE
-        self._drive(robot)
+        self._drive()
         if self._needs_end_reset:
             self._end.reset(travel_sign(robot.yaw_rad))
             self._needs_end_reset = False
@@ -171,19 +178,23 @@ class RowLinesNodeAction(BtNode):
             scan, base_laser, axes, hl, reach_m=cfg.x_end_threshold_m, min_free_m=free_m
         )
 
-    def _drive(self, robot: Pose2D) -> None:
-        """Add the step since the last tick to ``travelled_m``; restart it when the
-        navigation frame moves (a new row's entry)."""
+    def _drive(self) -> None:
+        """Add the robot's step in ``map`` since the last tick to ``travelled_m``;
+        restart it on a new row (``row_ends`` changed)."""
         try:
-            frame_pose = self._tf.lookup("map", self._frame)
+            row: int | None = int(self.get_input("row_ends"))
+        except PortError:
+            row = None
+        try:
+            pose = self._tf.lookup("map", self._robot_frame)
         except TfError:
             return
         last = self._travel
-        if last is not None and last[0] == frame_pose:
-            self.travelled_m += math.hypot(robot.x_m - last[1].x_m, robot.y_m - last[1].y_m)
-        elif last is not None:
-            self.travelled_m = math.hypot(robot.x_m, robot.y_m)
-        self._travel = (frame_pose, robot)
+        if last is None or last[0] != row:
+            self.travelled_m = 0.0
+        else:
+            self.travelled_m += math.hypot(pose.x_m - last[1].x_m, pose.y_m - last[1].y_m)
+        self._travel = (row, pose)
 
     def _near_planned_end(self) -> bool:
         """True once the path driven since the row's entry comes within

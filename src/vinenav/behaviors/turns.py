@@ -164,15 +164,16 @@ def plan_spacing_m(plan: WaypointList | None, turn: int) -> float | None:
     return haversine_m(end.latitude_deg, end.longitude_deg, start.latitude_deg, start.longitude_deg)
 
 
-def wall_end_ahead_m(lines: RowLines, robot: Pose2D, axes: RowAxes, sign: int) -> float | None:
-    """Along-row distance from the robot to the farther end of the two walls (m)."""
+def wall_end_ahead_m(lines: RowLines, robot: Pose2D, axes: RowAxes) -> float | None:
+    """Along-row distance from the robot to the farther end of the two walls (m): of
+    each line's two ends (x_min, x_max), the one farther along the travel direction."""
     ends = []
     ux, uy = axes.u
     for line in (lines.left, lines.right):
         if line is None:
             continue
-        x = line.x_max_m if sign > 0 else line.x_min_m
-        ends.append((x - robot.x_m) * ux + (line.y_at(x) - robot.y_m) * uy)
+        for x in (line.x_min_m, line.x_max_m):
+            ends.append((x - robot.x_m) * ux + (line.y_at(x) - robot.y_m) * uy)
     return max(ends) if ends else None
 
 

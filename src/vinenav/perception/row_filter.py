@@ -133,6 +133,23 @@ class _Wall:
         self._average = None
         return True, restarted
 
+    def reframe(self, new_in_old: Pose2D) -> None:
+        """Re-express every sample in a frame whose pose in the old one is ``new_in_old``:
+        each line through its two ends (x_min, x_max), moved, fitted again."""
+        inverse = new_in_old.inverse()
+        moved: list[tuple[float, float, float, float]] = []
+        for m, q, x0, x1 in self.window:
+            a = inverse.compose(Pose2D(x0, m * x0 + q, 0.0))
+            b = inverse.compose(Pose2D(x1, m * x1 + q, 0.0))
+            dx = b.x_m - a.x_m
+            if abs(dx) < 1e-9:  # vertical in the new frame: no y = m·x + q holds it
+                continue
+            m_new = (b.y_m - a.y_m) / dx
+            moved.append((m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m)))
+        self.window.clear()
+        self.window.extend(moved)
+        self._average = None
+
     def clear(self) -> None:
         self.window.clear()
         self.rejections = 0
@@ -155,6 +172,13 @@ class RowLinesFilter:
         if left_ok or right_ok:
             self._header = lines.header
         return FilterUpdate(left_ok, right_ok, left_restart, right_restart)
+
+    def reframe(self, new_in_old: Pose2D) -> None:
+        """Keep every sample, re-expressed in the navigation frame's new pose
+        (``new_in_old``: the new frame in the old one), e.g. a frame that turned
+        with a bending row (``FixedFramePubNodeAction`` ``follow``)."""
+        self._left.reframe(new_in_old)
+        self._right.reframe(new_in_old)
 
     def reset(self) -> None:
         """Forget every sample (row entry, new navigation frame)."""

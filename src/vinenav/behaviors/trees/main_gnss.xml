@@ -35,7 +35,8 @@
           <setBlackboardBoolAction name="DisableFirstTF" key="{first_tf}" value="false"/>
         </Sequence>
         <FixedFramePubNodeAction name="PublishRowFrame" parent_frame="map" child_frame="base_link"
-                                 frame_id="row" update="false" transform="{row_transform}"/>
+                                 frame_id="row" update="false" transform="{row_transform}"
+                                 follow="{inrow}" max_heading_deg="60"/>
       </Fallback>
       <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): the GNSS geofence -->
       <InsideGeofenceCondition name="Geofence" waypoints_file="" headland_m="{geofence_headland_m}"

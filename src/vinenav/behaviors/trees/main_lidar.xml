@@ -27,7 +27,8 @@
           <setBlackboardBoolAction name="DisableFirstTF" key="{first_tf}" value="false"/>
         </Sequence>
         <FixedFramePubNodeAction name="PublishLocalFrame" parent_frame="map" child_frame="base_link"
-                                 frame_id="local" update="false" transform="{local_transform}"/>
+                                 frame_id="local" update="false" transform="{local_transform}"
+                                 follow="{inrow}" max_heading_deg="60"/>
       </Fallback>
       <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
       <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="5.0" max_blind_m="2.0"/>

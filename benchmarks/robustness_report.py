@@ -127,6 +127,8 @@ def write_report(
     img = path.parent / "img"
     img.mkdir(parents=True, exist_ok=True)
     stem = path.stem
+    for stale in img.glob(f"{stem}_*.png"):  # an earlier page's figures of other runs
+        stale.unlink()
     success_map(rows, img / f"{stem}_map.png")
     lines = [
         "# Robustness: every algorithm on the any-vineyard sweep",

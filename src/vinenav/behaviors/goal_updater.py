@@ -25,6 +25,7 @@ from vinenav.behaviors.goals import (
     row_axes,
     turn_is_left,
 )
+from vinenav.behaviors.row_lines import latest_headland_view
 from vinenav.behaviors.turns import (
     TurnPlan,
     TurnShape,
@@ -44,10 +45,9 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import Header, LaserScan, PoseStamped, RowLines
+from vinenav.core.messages import Header, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import PerceptionConfig
-from vinenav.perception.headland import scan_headland_view, wall_axes
 
 
 def _well_conditioned(lines: RowLines) -> bool:
@@ -140,19 +140,18 @@ class CustomGoalUpdaterAction(BtNode):
         row) place their ends by extrapolating a steep slope and are not used.
         """
         from_lines = wall_end_ahead_m(lines, robot, axes)
-        scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
-        walls = wall_axes(lines, robot)
-        if scan is None or walls is None:
-            return from_lines
-        try:
-            base_laser = self._tf.lookup(str(self.get_input("robot_frame")), scan.header.frame_id)
-        except TfError:
-            return from_lines
         hl = self._headland.headland_test
-        view = scan_headland_view(
-            scan, base_laser, walls, hl, reach_m=reach_m, min_free_m=hl.near_end_min_m
+        view = latest_headland_view(
+            self._bus,
+            self._tf,
+            (str(self.get_input("scan_topic")), str(self.get_input("robot_frame"))),
+            lines,
+            robot,
+            hl,
+            reach_m=reach_m,
+            min_free_m=hl.near_end_min_m,
         )
-        if not math.isfinite(view.end_m):
+        if view is None or not math.isfinite(view.end_m):
             return from_lines
         if from_lines is None or not _well_conditioned(lines):
             return view.end_m

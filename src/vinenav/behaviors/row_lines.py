@@ -41,7 +41,33 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, PointCloud2, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import EndOfRowDetector, EndOfRowEvent, PerceptionConfig, RowLinesFilter
+from vinenav.perception.config import HeadlandConfig
 from vinenav.perception.headland import HeadlandView, scan_headland_view, wall_axes
+
+
+def latest_headland_view(
+    bus: Bus,
+    tf: TfBuffer,
+    topics: tuple[str, str],
+    lines: RowLines,
+    robot: Pose2D,
+    cfg: HeadlandConfig,
+    *,
+    reach_m: float,
+    min_free_m: float,
+) -> HeadlandView | None:
+    """The headland test on the latest scan (``topics``: its topic and the robot frame)
+    around the walls of ``lines``; None without both walls, a scan or its TF."""
+    axes = wall_axes(lines, robot)
+    scan_topic, robot_frame = topics
+    scan = bus.latest(scan_topic, LaserScan)
+    if axes is None or scan is None:
+        return None
+    try:
+        base_laser = tf.lookup(robot_frame, scan.header.frame_id)
+    except TfError:
+        return None
+    return scan_headland_view(scan, base_laser, axes, cfg, reach_m=reach_m, min_free_m=min_free_m)
 
 
 class RowLinesNodeAction(BtNode):
@@ -163,19 +189,20 @@ class RowLinesNodeAction(BtNode):
     def _headland(self, robot: Pose2D) -> HeadlandView | None:
         """The latest scan's :class:`HeadlandView` (None without good walls, scan or TF)."""
         good = self._good
-        axes = wall_axes(good, robot) if good is not None else None
-        scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
-        if axes is None or scan is None:
-            return None
-        try:
-            base_laser = self._tf.lookup(self._robot_frame, scan.header.frame_id)
-        except TfError:
+        if good is None:
             return None
         cfg = self._end.config
         hl = cfg.headland_test
         free_m = hl.near_end_min_m if self._near_planned_end() else hl.headland_min_m
-        return scan_headland_view(
-            scan, base_laser, axes, hl, reach_m=cfg.x_end_threshold_m, min_free_m=free_m
+        return latest_headland_view(
+            self._bus,
+            self._tf,
+            (str(self.get_input("scan_topic")), self._robot_frame),
+            good,
+            robot,
+            hl,
+            reach_m=cfg.x_end_threshold_m,
+            min_free_m=free_m,
         )
 
     def _drive(self) -> None:

@@ -36,7 +36,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats as scipy_stats
 
 from vinenav.core.errors import VinenavError
 from vinenav.sim.faults import faults_tag
@@ -87,6 +86,9 @@ def describe(values: Iterable[float | None]) -> dict[str, Any]:
     mean = float(np.mean(arr))
     out.update(mean=mean, min=float(np.min(arr)), max=float(np.max(arr)))
     if n >= 2:
+        # scipy.stats costs about half a second to import: only where an interval is asked.
+        from scipy import stats as scipy_stats
+
         std = float(np.std(arr, ddof=1))
         half = float(scipy_stats.t.ppf(0.975, n - 1)) * std / math.sqrt(n)
         out.update(std=std, ci95_low=mean - half, ci95_high=mean + half)

@@ -27,8 +27,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from scipy import stats as scipy_stats
-
 from vinenav.evaluation.trial_config import TrialConfig
 from vinenav.world.config import WorldConfig
 
@@ -70,6 +68,9 @@ class TrialRun:
 
 def mdbi(km: float, interventions: int, confidence: float) -> dict[str, Any]:
     """Mean distance between interventions (m) with its exact Poisson interval."""
+    # scipy.stats costs about half a second to import: only where an interval is asked.
+    from scipy import stats as scipy_stats
+
     d_m = km * 1000.0
     alpha = 1.0 - confidence
     low = 2.0 * d_m / float(scipy_stats.chi2.ppf(1.0 - alpha / 2.0, 2 * interventions + 2))

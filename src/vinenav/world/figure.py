@@ -29,16 +29,28 @@ class FigureError(VinenavError):
 
 def draw_world(ax: Any, world: World, *, start: bool = True, waypoints: bool = True) -> None:
     """Draw ``world`` on the matplotlib axes ``ax`` in map coordinates (m)."""
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
+    from matplotlib.collections import EllipseCollection
 
     for kind, colour in _COLOURS.items():
         sel = world.circle_kinds == kind
         if not np.any(sel):
             continue
-        patches = [Circle((x, y), r) for x, y, r in world.circles[sel]]
-        alpha = 0.45 if kind == CircleKind.CANOPY else 1.0
-        ax.add_collection(PatchCollection(patches, facecolor=colour, edgecolor="none", alpha=alpha))
+        circles = world.circles[sel]
+        # One collection of circles sized in data units (m): the same drawing as a
+        # Circle patch per plant, without building thousands of patch objects.
+        ax.add_collection(
+            EllipseCollection(
+                2.0 * circles[:, 2],
+                2.0 * circles[:, 2],
+                np.zeros(len(circles)),
+                units="xy",
+                offsets=circles[:, :2],
+                offset_transform=ax.transData,
+                facecolor=colour,
+                edgecolor="none",
+                alpha=0.45 if kind == CircleKind.CANOPY else 1.0,
+            )
+        )
     for row in world.rows:
         line = row.centerline
         ax.plot(line[:, 0], line[:, 1], color="#3060c0", lw=0.8, ls="--")

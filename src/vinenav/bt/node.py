@@ -11,8 +11,8 @@ with BT.CPP's data model on top:
   ``update()`` on every tick and returns the status, ``on_halt()`` runs when a
   RUNNING node is halted (BT.CPP ``onHalted``). ``terminate(new_status)`` is still
   called on every stop, as in py_trees.
-* Ports declared in ``PORTS`` are bound by the loader; ``get_input(name)`` and
-  ``set_output(name, value)`` read and write them.
+* Ports declared in ``PORTS`` are bound by the loader (:mod:`~vinenav.bt.binding`);
+  ``get_input(name)`` and ``set_output(name, value)`` read and write them.
 
 Halting follows BT.CPP: only a RUNNING node is halted (``stop(INVALID)``); a node
 that already finished keeps its status until it is ticked again.
@@ -22,16 +22,16 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Generator, Iterator, Mapping
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import py_trees
 
+from vinenav.bt.binding import PortBinding, bind_ports
 from vinenav.bt.blackboard import Blackboard
 from vinenav.bt.context import BtContext
 from vinenav.bt.convert import BUILTIN_CONVERTERS, Converter
 from vinenav.bt.errors import MissingServiceError, PortError, TreeError
-from vinenav.bt.ports import NO_DEFAULT, Port, PortDirection, blackboard_key
+from vinenav.bt.ports import Port
 
 Status = py_trees.common.Status
 
@@ -54,71 +54,6 @@ class NodeKind(enum.Enum):
     """A node with exactly one child."""
     SUBTREE = "SubTree"
     """The root of an instantiated ``<SubTree>``."""
-
-
-@dataclass(frozen=True, slots=True)
-class PortBinding:
-    """How one port of one node instance gets its value.
-
-    ``key`` is the blackboard key for ``{key}`` references; otherwise ``value`` holds the
-    already converted literal (or default). ``convert`` turns blackboard strings into the
-    port type.
-    """
-
-    port: Port
-    key: str | None
-    value: Any
-    convert: Converter | None
-
-
-def bind_ports(
-    cls: type[BtNode],
-    attributes: Mapping[str, str],
-    converters: Mapping[Any, Converter],
-) -> dict[str, PortBinding]:
-    """Bind the XML attributes of a node to its declared ports.
-
-    Raises:
-        PortError: unknown attribute, missing required input, literal that does not
-            convert, or literal given to an output port (location filled in by the caller).
-    """
-    ports = cls.port_map()
-    for attr in attributes:
-        if attr not in ports:
-            known = ", ".join(sorted(ports)) or "none"
-            raise PortError(f"attribute {attr!r} is not a port of {cls.node_id()} (ports: {known})")
-    bindings: dict[str, PortBinding] = {}
-    for port in ports.values():
-        convert = converters.get(port.type)
-        text = attributes.get(port.name)
-        if text is None:
-            default = port.default
-            if isinstance(default, str) and (key := blackboard_key(default, port.name)) is not None:
-                bindings[port.name] = PortBinding(port, key, NO_DEFAULT, convert)
-                continue
-            if port.required:
-                raise PortError(f"missing required input port {port.name!r}")
-            bindings[port.name] = PortBinding(port, None, default, convert)
-            continue
-        key = blackboard_key(text, port.name)
-        if key is not None:
-            if not key:
-                raise PortError(f"port {port.name!r}: empty blackboard key in {text!r}")
-            bindings[port.name] = PortBinding(port, key, NO_DEFAULT, convert)
-            continue
-        if port.direction is PortDirection.OUTPUT:
-            raise PortError(f"output port {port.name!r} needs a {{key}} reference, got {text!r}")
-        if convert is None:
-            raise PortError(
-                f"port {port.name!r}: no converter from text to {port.type!r}; "
-                "use a {key} reference or register a converter"
-            )
-        try:
-            value = convert(text)
-        except (ValueError, TypeError) as err:
-            raise PortError(f"port {port.name!r}: {err}") from err
-        bindings[port.name] = PortBinding(port, None, value, convert)
-    return bindings
 
 
 class BtNode(py_trees.behaviour.Behaviour):
@@ -190,7 +125,7 @@ class BtNode(py_trees.behaviour.Behaviour):
         """Bind the ports to ``attributes`` (XML text values) on ``blackboard``.
 
         The loader does this for every node; call it yourself to use a node built in
-        Python. Raises :class:`PortError` as :func:`bind_ports` does.
+        Python. Raises :class:`PortError` as :func:`~vinenav.bt.binding.bind_ports` does.
         """
         given = attributes or {}
         self._bindings = bind_ports(type(self), given, converters)

@@ -12,7 +12,7 @@ from vinenav.core.geodesy import GeodeticPoint
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, Imu, Odometry, Twist
 from vinenav.localization import Localization, LocalizationConfig, PlanarEkf, StateIndex
-from vinenav.localization.ekf import position_measurement, selection
+from vinenav.localization.measurement import position_measurement, selection
 
 
 def _report_us(

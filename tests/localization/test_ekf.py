@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vinenav.localization import LocalizationConfig, PlanarEkf, StateIndex
-from vinenav.localization.ekf import position_measurement, selection
+from vinenav.localization.measurement import position_measurement, selection
 
 
 def _ekf() -> PlanarEkf:

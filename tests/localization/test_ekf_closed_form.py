@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from vinenav.localization import PlanarEkf, StateIndex
-from vinenav.localization.ekf import STATE_SIZE, position_measurement, selection, small_inverse
+from vinenav.localization.ekf import STATE_SIZE
+from vinenav.localization.inverse import small_inverse
+from vinenav.localization.measurement import position_measurement, selection
 
 
 def textbook_update(

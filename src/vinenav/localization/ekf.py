@@ -20,7 +20,10 @@ P ← (I − K H) P = P − K (H P), symmetrised, and a Mahalanobis gate: a meas
 Mahalanobis distance yᵀ S⁻¹ y reaches threshold² is rejected, as robot_localization's
 ``*_rejection_threshold`` (threshold in standard deviations). The innovation
 covariance S of the 1-, 2- and 3-D measurements is inverted in closed form
-(:func:`small_inverse`).
+(:func:`~vinenav.localization.inverse.small_inverse`). The measurement Jacobians
+(:func:`~vinenav.localization.measurement.selection`,
+:func:`~vinenav.localization.measurement.position_measurement`) are in
+:mod:`~vinenav.localization.measurement`.
 
 The node's per-message measurements (wheel twist, gyro rate, IMU yaw) go through
 :meth:`PlanarEkf.update_block` and :meth:`PlanarEkf.update_component`: the same
@@ -41,6 +44,7 @@ from numpy.typing import NDArray
 
 from vinenav.core.geometry import Pose2D, wrap_angle
 from vinenav.localization.errors import LocalizationError
+from vinenav.localization.inverse import inverse3, small_inverse
 
 FloatArray = NDArray[np.float64]
 
@@ -164,7 +168,8 @@ class PlanarEkf:
         """Fuse measurement ``z`` (m,) with Jacobian ``H`` (m, 7) and noise ``R`` (m, m).
 
         ``h`` is the predicted measurement (default H·x); ``angle_rows`` are wrapped.
-        ``picks`` says that ``H`` is the :func:`selection` of the state components in
+        ``picks`` says that ``H`` is the
+        :func:`~vinenav.localization.measurement.selection` of the state components in
         that slice: H·x, H·P and H·P·Hᵀ are then read as slices (the same numbers,
         without the products).
         """
@@ -240,8 +245,9 @@ class PlanarEkf:
         """Fuse a 3-D measurement ``z`` of the state components ``first .. first + 2``.
 
         The noise is ``diag(variances)``. Bit for bit :meth:`update` with ``H`` the
-        :func:`selection` of those components, ``R = diag(variances)`` and ``picks``;
-        returns whether the measurement was accepted (Mahalanobis gate, ``threshold``).
+        :func:`~vinenav.localization.measurement.selection` of those components,
+        ``R = diag(variances)`` and ``picks``; returns whether the measurement was
+        accepted (Mahalanobis gate, ``threshold``).
         """
         x, P = self.x, self.P
         i = first
@@ -252,7 +258,7 @@ class PlanarEkf:
         (a, b, c), (d_, e, f), (g, h, k) = HP[:, i : i + 3].tolist()
         r0, r1, r2 = variances
         # S = H P Hᵀ + R as update()'s array sum: R's zero off-diagonals add 0.0 too.
-        inv = _inverse3(
+        inv = inverse3(
             a + r0, b + 0.0, c + 0.0, d_ + 0.0, e + r1, f + 0.0, g + 0.0, h + 0.0, k + r2
         )
         if inv is None:
@@ -327,50 +333,6 @@ class PlanarEkf:
         self.P = P
 
 
-def small_inverse(S: FloatArray) -> FloatArray | None:
-    """Inverse of a square matrix, closed form up to 3×3 (adjugate / determinant).
-
-    None when ``S`` is singular or not finite (the update is then rejected).
-    """
-    n = S.shape[0]
-    if n > 3:
-        try:
-            out = np.asarray(np.linalg.inv(S), dtype=np.float64)
-        except np.linalg.LinAlgError:
-            return None
-        return out
-    if n == 1:
-        s = float(S[0, 0])
-        return np.array([[1.0 / s]]) if s != 0.0 and math.isfinite(s) else None
-    if n == 2:
-        rows2: list[list[float]] = S.tolist()
-        (a, b), (c, e) = rows2
-        det = a * e - b * c
-        if det == 0.0 or not math.isfinite(det):
-            return None
-        inv2: FloatArray = np.array([[e, -b], [-c, a]]) / det
-        return inv2
-    rows3: list[list[float]] = S.tolist()
-    (a, b, c), (d_, e, f), (g, h, i) = rows3
-    inv = _inverse3(a, b, c, d_, e, f, g, h, i)
-    return None if inv is None else np.array(inv)
-
-
-def _inverse3(
-    a: float, b: float, c: float, d_: float, e: float, f: float, g: float, h: float, i: float
-) -> tuple[tuple[float, float, float], ...] | None:
-    """Rows of the inverse of [[a, b, c], [d_, e, f], [g, h, i]]: adjugate / determinant."""
-    c00, c01, c02 = e * i - f * h, f * g - d_ * i, d_ * h - e * g
-    det = a * c00 + b * c01 + c * c02
-    if det == 0.0 or not math.isfinite(det):
-        return None
-    return (
-        (c00 / det, (c * h - b * i) / det, (b * f - c * e) / det),
-        (c01 / det, (a * i - c * g) / det, (c * d_ - a * f) / det),
-        (c02 / det, (b * g - a * h) / det, (a * e - b * d_) / det),
-    )
-
-
 @cache
 def _sum_row(i: int, j: int) -> FloatArray:
     """The ``H`` row that measures x[i] + x[j] (ones at ``i`` and ``j``); do not write to it."""
@@ -378,27 +340,3 @@ def _sum_row(i: int, j: int) -> FloatArray:
     row[i] = 1.0
     row[j] = 1.0
     return row
-
-
-def selection(*indices: StateIndex) -> FloatArray:
-    """Measurement Jacobian that picks the given state components."""
-    H = np.zeros((len(indices), STATE_SIZE))
-    for row, idx in enumerate(indices):
-        H[row, int(idx)] = 1.0
-    return H
-
-
-def position_measurement(
-    x: FloatArray, offset_xy_m: tuple[float, float]
-) -> tuple[FloatArray, FloatArray]:
-    """Predicted position of an antenna at ``offset_xy_m`` in base_link, and its Jacobian."""
-    yaw = float(x[2])
-    c, s = math.cos(yaw), math.sin(yaw)
-    ox, oy = offset_xy_m
-    h = np.array([x[0] + c * ox - s * oy, x[1] + s * ox + c * oy])
-    H = np.zeros((2, STATE_SIZE))
-    H[0, 0] = 1.0
-    H[1, 1] = 1.0
-    H[0, 2] = -s * ox - c * oy
-    H[1, 2] = c * ox - s * oy
-    return h, H

@@ -32,9 +32,10 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, Imu, NavSatFix, Odometry, Twist
 from vinenav.core.tf import TfBuffer
 from vinenav.localization.config import LocalizationConfig
-from vinenav.localization.ekf import PlanarEkf, StateIndex, position_measurement
+from vinenav.localization.ekf import PlanarEkf, StateIndex
 from vinenav.localization.errors import LocalizationError
 from vinenav.localization.gnss import fix_to_map, has_fix, horizontal_covariance_m2
+from vinenav.localization.measurement import position_measurement
 
 # State indices as plain ints (the measurements index the state with them per message).
 _VX = int(StateIndex.VX)

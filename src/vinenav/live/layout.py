@@ -23,7 +23,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from vinenav.live.server import (
+from vinenav.live.topics import (
     BT_TRACE_TOPIC,
     GPS_QUALITY_TOPIC,
     GROUND_TRUTH_TOPIC,

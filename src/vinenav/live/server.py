@@ -18,14 +18,14 @@ encoded message to it and returns — each client has a bounded queue
 (``client_backlog_messages``) whose oldest data message is dropped when full, so a
 slow or vanished client loses messages and never blocks the run. A message is
 converted only when some client subscribes to its channel (``has_sinks``). The SDK
-calls the listener on its threads; the listener only records requests under a
-lock, the mission's thread acts on them in :meth:`service`.
+calls the listener (:class:`~vinenav.live.clients.ClientListener`) on its threads;
+the listener only records requests under a lock, the mission's thread acts on them
+in :meth:`service`. The topic names are in :mod:`~vinenav.live.topics`.
 """
 
 from __future__ import annotations
 
-import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 
 import foxglove
 from foxglove import Channel, Context
@@ -40,15 +40,7 @@ from foxglove.channels import (
     SceneUpdateChannel,
 )
 from foxglove.messages import FrameTransforms, Log, LogLevel, SceneUpdate
-from foxglove.websocket import (
-    Capability,
-    ChannelView,
-    Client,
-    PlaybackControlRequest,
-    PlaybackState,
-    ServerListener,
-    WebSocketServer,
-)
+from foxglove.websocket import Capability, PlaybackState, WebSocketServer
 
 from vinenav.core.clock import seconds_to_ns
 from vinenav.core.errors import VinenavError
@@ -70,6 +62,7 @@ from vinenav.core.messages import (
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.live import convert
 from vinenav.live.bt_state import BT_STATE_SCHEMA, BtState
+from vinenav.live.clients import ClientListener, PlaybackHandler
 from vinenav.live.config import LiveConfig
 from vinenav.live.json_schemas import (
     BOOL_SCHEMA,
@@ -78,59 +71,23 @@ from vinenav.live.json_schemas import (
     STRING_SCHEMA,
 )
 from vinenav.live.scene import WORLD_FRAME, world_scene
+from vinenav.live.topics import (
+    BT_TRACE_TOPIC,
+    GPS_QUALITY_TOPIC,
+    GPS_TOPIC,
+    GROUND_TRUTH_TOPIC,
+    LOG_TOPIC,
+    MODE_TOPIC,
+    ROW_LINES_TOPIC,
+    ROW_OFFSET_TOPIC,
+    TF_TOPIC,
+    WORLD_TOPIC,
+)
 from vinenav.world import World
-
-TF_TOPIC = "/tf"
-WORLD_TOPIC = "/world"
-LOG_TOPIC = "/vinenav/log"
-GROUND_TRUTH_TOPIC = "/ground_truth/odom"
-BT_TRACE_TOPIC = "/bt/trace"
-MODE_TOPIC = "/navigation_mode"
-ROW_LINES_TOPIC = "/row_lines"
-ROW_OFFSET_TOPIC = "/row_offset"
-GPS_TOPIC = "/gps/fix"
-GPS_QUALITY_TOPIC = "/gps/quality"
-
-PlaybackHandler = Callable[[PlaybackControlRequest], PlaybackState | None]
 
 
 class LiveError(VinenavError):
     """The live server cannot start (address in use, bad host)."""
-
-
-class _Listener(ServerListener):
-    """SDK callbacks (on the server's threads): record requests for the mission thread."""
-
-    def __init__(self, playback: PlaybackHandler | None, sent: dict[str, int]) -> None:
-        self.lock = threading.Lock()
-        self.resend: dict[str, int] = {}
-        self.subscriptions = 0
-        self._playback = playback
-        self._sent = sent
-
-    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
-        # How many messages the channel had then (a racy read of an int is harmless:
-        # at worst one message is sent twice).
-        sent = self._sent.get(channel.topic, 0)
-        with self.lock:
-            self.resend[channel.topic] = min(sent, self.resend.get(channel.topic, sent))
-            self.subscriptions += 1
-
-    def on_unsubscribe(self, client: Client, channel: ChannelView) -> None:
-        return None
-
-    def on_playback_control_request(
-        self, playback_control_request: PlaybackControlRequest
-    ) -> PlaybackState | None:
-        if self._playback is None:
-            return None
-        return self._playback(playback_control_request)
-
-    def take_resend(self) -> dict[str, int]:
-        """Topics subscribed since the last call, with their message count at that time."""
-        with self.lock:
-            topics, self.resend = self.resend, {}
-        return topics
 
 
 class LiveServer:
@@ -147,7 +104,7 @@ class LiveServer:
         self.config = config
         self._context = Context()
         self._sent: dict[str, int] = {}
-        self._listener = _Listener(playback, self._sent)
+        self._listener = ClientListener(playback, self._sent)
         capabilities = [Capability.Time]
         if playback is not None:
             capabilities.append(Capability.PlaybackControl)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 from vinenav.behaviors import main_tree_path
 from vinenav.bt import BtContext, Status, load_tree
 from vinenav.core.bus import Bus
@@ -41,6 +43,7 @@ class _World:
             ("settling", True),
             ("first_tf", True),
             ("goal_reached", False),
+            ("rows_done", False),
             ("max_row_length_m", 200.0),
         ):
             self.tree.blackboard.set(key, value)
@@ -131,8 +134,38 @@ def test_settle_drive_detect_turn_and_finish() -> None:
     w.robot = Pose2D(0.4, 2.4, 3.1416)  # the walls start at x = 0 in map: the row end
     w.tick()
     assert w.bb.get("inrow") is False
-    # second row end → counter 0 → /end_of_mission true → the tree fails: mission over
-    assert w.tick() is F
+    # second row end → counter 0: no turn, one goal out to the row's end along the row
+    assert w.tick() is R
+    assert w.bb.get("rows_remaining") == 0
+    assert w.bus.latest("/end_of_mission", Bool) == Bool(False)
+    (exit_goal,) = w.nav.requests[-1]
+    out = w.tf.lookup("map", "local").compose(exit_goal.pose)
+    # no TurnPlan service here: the thesis' exit goal, exit_distance_m (1 m) ahead of the
+    # robot at x = 0.4 along row 2's line, facing −x (the TurnPlan's exit: test_turn_exit)
+    assert (out.x_m, out.y_m, abs(out.yaw_rad)) == pytest.approx((-0.6, 2.4, 3.1416), abs=1e-3)
+    # driven: /end_of_mission true → the tree fails: mission over
+    w.nav.handles[-1].status = _Goal.SUCCEEDED
+    w.robot = out
+    statuses = [w.tick() for _ in range(3)]
+    assert statuses[-1] is F
     end = w.bus.latest("/end_of_mission", Bool)
     assert end is not None
     assert end.data is True
+
+
+def test_a_failed_drive_out_of_the_last_row_still_ends_the_mission_where_it_stands() -> None:
+    w = _World()
+    w.bb.set("rows", 1)
+    for _ in range(16):
+        w.tick()
+    w.robot = Pose2D(19.5, 0.0, 0.0)  # within 0.6 m of the walls' end at x = 20
+    w.tick()
+    assert w.bb.get("inrow") is False
+    assert w.tick() is R
+    (exit_goal,) = w.nav.requests[-1]
+    assert exit_goal.pose.x_m == pytest.approx(20.0)  # 1 m ahead (`local` starts at x = 0.5)
+    w.nav.handles[-1].status = _Goal.ABORTED
+    statuses = [w.tick() for _ in range(3)]
+    assert statuses[-1] is F
+    assert w.bus.latest("/end_of_mission", Bool) == Bool(True)
+    assert w.nav.requests[-1] == [exit_goal]  # no turn was sent after the failed goal

@@ -138,6 +138,31 @@ def test_rows_down_counter_ends_the_mission_on_the_last_row_end(env: Any) -> Non
         assert msg.data is end
 
 
+def test_rows_down_counter_waits_for_the_last_move_when_told(env: Any) -> None:
+    bb, ctx, bus, *_ = env
+    bb.set("rows", 1)
+    bb.set("inrow", True)
+    bb.set("rows_done", False)
+    counter = _node(
+        RowsDownCounterAction, bb, ctx, rows="{rows}", inrow="{inrow}", finished="{rows_done}"
+    )
+    # tick  inrow  rows_done  last_row_ended  /end_of_mission
+    table = [
+        (True, False, False, False),
+        (False, False, True, False),  # the last row end: counted, the mission goes on
+        (False, False, True, False),  # driving out of the row
+        (False, True, True, True),  # out: the mission is over
+    ]
+    for inrow, done, last, end in table:
+        bb.set("inrow", inrow)
+        bb.set("rows_done", done)
+        assert _tick(counter) is S
+        assert (bb.get("last_row_ended"), bb.get("row_ends")) == (last, int(last))
+        msg = bus.latest("/end_of_mission", Bool)
+        assert msg is not None
+        assert msg.data is end
+
+
 def test_fixed_frame_copies_once_and_publishes_every_tick(env: Any) -> None:
     bb, ctx, _bus, tf, clock, _nav = env
     tf.set_transform("map", "base_link", Pose2D(1.0, 2.0, 0.3), 0.0)

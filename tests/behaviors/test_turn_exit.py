@@ -10,6 +10,7 @@ ahead of the robot (nearer than the lines' end), so the exit goal is 0.5 + clear
 (0.35 m) ahead: x = 18.85 m.
 From the lines alone, the end would be capped at row_end_ahead_max_m (0.6 m) and the
 turn would start at x = 18.95 m; without a scan that is what the planner falls back to.
+After the last row no turn follows: the one goal is that same exit, facing along the row.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def _wall_points() -> np.ndarray:
     return np.concatenate(points)
 
 
-def _exit_x_m(*, with_scan: bool, lines_end_x_m: float = 20.0) -> float:
+def _goals(*, with_scan: bool, lines_end_x_m: float = 20.0, last_row: bool = False) -> list[Pose2D]:
     clock, bus, tf = Clock(), Bus(), TfBuffer()
     bb = Blackboard()
     plan = TurnPlan(TurnConfig(), headland_m=2.5, speed_mps=0.5, half_width_m=0.2159)
@@ -63,12 +64,17 @@ def _exit_x_m(*, with_scan: bool, lines_end_x_m: float = 20.0) -> float:
     bb.set("row_ends", 1)
     node = CustomGoalUpdaterAction()
     attrs = {"inrow": "false", "frame_id": "local", "extra_goals": "true", "first_turn": "left"}
+    if last_row:
+        attrs["last_row"] = "true"
     node.bind(bb, attrs)
     node.setup(context=ctx)
     for _ in node.tick():
         pass
-    goals = bb.get("goals")
-    return float(goals[0].pose.x_m)
+    return [g.pose for g in bb.get("goals")]
+
+
+def _exit_x_m(*, with_scan: bool, lines_end_x_m: float = 20.0) -> float:
+    return _goals(with_scan=with_scan, lines_end_x_m=lines_end_x_m)[0].x_m
 
 
 def test_the_turn_starts_past_the_wall_end_the_scan_shows_not_the_lines_far_end() -> None:
@@ -81,6 +87,14 @@ def test_lines_ending_nearer_than_the_scans_bin_boundary_are_used() -> None:
 
 def test_without_a_scan_the_lines_far_end_capped_at_the_end_test_reach_is_used() -> None:
     assert _exit_x_m(with_scan=False) == pytest.approx(ROBOT_X_M + 0.6 + 0.35)
+
+
+@pytest.mark.parametrize(("with_scan", "exit_x_m"), [(True, 18.85), (False, 18.95)])
+def test_after_the_last_row_the_robot_drives_the_turns_exit_alone(
+    with_scan: bool, exit_x_m: float
+) -> None:
+    (goal,) = _goals(with_scan=with_scan, last_row=True)
+    assert (goal.x_m, goal.y_m, goal.yaw_rad) == pytest.approx((exit_x_m, 0.0, 0.0))
 
 
 def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> None:

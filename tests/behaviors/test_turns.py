@@ -19,6 +19,7 @@ from vinenav.behaviors.turns import (
     TurnConfig,
     TurnPlan,
     headland_turn,
+    last_row_exit_m,
     plan_spacing_m,
     turn_shape,
 )
@@ -141,6 +142,36 @@ def test_a_wall_seen_running_on_does_not_push_the_turn_out() -> None:
         AXES, turn_left=True, end_ahead_m=6.0, spacing_m=2.8, plan=_plan(5.0), max_exit_m=1.0
     )
     assert shape.exit_m == pytest.approx(min(1.0, CFG.row_end_ahead_max_m + CFG.clearance_m))
+
+
+@pytest.mark.parametrize(
+    ("end_ahead_m", "headland_m", "max_exit_m", "exit_m"),
+    [
+        (0.5, 5.0, 1.0, 0.85),  # the turn's exit: 0.35 m past the walls' end
+        (None, 5.0, 1.0, 0.35),  # no end seen: the clearance from where it was detected
+        (-0.2, 5.0, 1.0, 0.35),  # the walls ended behind: never backwards
+        (2.0, 5.0, 1.0, 0.95),  # a wall seen running on is trusted 0.6 m ahead at most
+        (0.5, 5.0, 0.7, 0.7),  # never farther than the tree's exit distance
+        (0.5, 0.9, 1.0, 0.75),  # 0.9 m of headland − 0.3 margin − 0.25 overhang − 0.1 overshoot
+        (0.5, 0.5, 1.0, 0.5),  # no room left in the headland: stop at the walls' end
+        (0.5, None, 1.0, 0.85),  # headland unknown: the turn's own clearance
+    ],
+)
+def test_the_last_rows_exit_is_the_turns_first_leg_inside_the_headland(
+    end_ahead_m: float | None, headland_m: float | None, max_exit_m: float, exit_m: float
+) -> None:
+    assert last_row_exit_m(end_ahead_m, _plan(headland_m), max_exit_m) == pytest.approx(exit_m)
+    if end_ahead_m is not None and end_ahead_m > 0.0:
+        shape = turn_shape(
+            AXES,
+            turn_left=True,
+            end_ahead_m=end_ahead_m,
+            spacing_m=None,
+            plan=_plan(5.0),
+            max_exit_m=max_exit_m,
+        )
+        if headland_m == 5.0:  # where the headland holds the turn, the same exit as the turn
+            assert shape.exit_m == pytest.approx(exit_m)
 
 
 def test_the_plan_spacing_is_the_exit_to_next_entry_distance() -> None:

@@ -9,7 +9,10 @@ toward the plan's second row). With a :class:`~vinenav.behaviors.turns.TurnPlan`
 service (the mission's: headland, speed) the end-row goals are the headland turn of
 :mod:`vinenav.behaviors.turns` instead — as wide as the plan's row spacing, started
 just past the row end the robot sees and sized to fit the headland — framed by the
-same §3.4.3 entry goal; without one, the thesis' circle.
+same §3.4.3 entry goal; without one, the thesis' circle. With ``last_row`` the end
+row is the last one's: no turn follows, the one goal is the turn's exit alone, along
+the row to just past the end of the walls the robot sees
+(:func:`~vinenav.behaviors.turns.last_row_exit_m`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from vinenav.behaviors.turns import (
     TurnPlan,
     TurnShape,
     headland_turn,
+    last_row_exit_m,
     plan_spacing_m,
     turn_shape,
     wall_end_ahead_m,
@@ -44,7 +48,7 @@ from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
-from vinenav.core.geometry import Pose2D
+from vinenav.core.geometry import Pose2D, wrap_angle
 from vinenav.core.messages import Header, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import PerceptionConfig
@@ -76,6 +80,9 @@ class CustomGoalUpdaterAction(BtNode):
             k-th turn goes to the first side for odd k, the other for even k.
         scan_topic (in, str, default ``/scan``): with a TurnPlan, where the walls end
             is read from this scan (the headland test, :func:`wall_end_m`).
+        last_row (in, bool, default false): end row only: the last row's end, one goal
+            along the row, ``exit_distance_m`` ahead at most (with a TurnPlan the
+            turn's exit: just past the end of the walls seen; without, exactly).
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
@@ -104,6 +111,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("first_turn", str, default="auto", description="left | right | auto"),
         input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
         input_port("scan_topic", str, default="/scan", description="LaserScan (wall ends)"),
+        input_port("last_row", bool, default=False, description="end row: exit goal only"),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
 
@@ -189,6 +197,19 @@ class CustomGoalUpdaterAction(BtNode):
             poses.append(Pose2D(last.x_m + entry * c, last.y_m + entry * s, last.yaw_rad))
         return poses
 
+    def _last_row_exit(self, lines: RowLines, robot: Pose2D, axes: RowAxes) -> Pose2D:
+        """The last row's one end-row goal: the turn's exit, facing along the row."""
+        max_exit = float(self.get_input("exit_distance_m"))
+        plan = self._turns
+        if plan is None:
+            exit_m = max(0.0, max_exit)
+        else:
+            ahead = self.wall_end_m(lines, robot, axes, plan.config.row_end_ahead_max_m)
+            exit_m = last_row_exit_m(ahead, plan, max_exit)
+        ux, uy = axes.u
+        yaw = wrap_angle(axes.heading_rad)
+        return Pose2D(robot.x_m + exit_m * ux, robot.y_m + exit_m * uy, yaw)
+
     def update(self) -> Status:
         frame = str(self.get_input("frame_id"))
         lines = self._bus.latest(str(self.get_input("lines_topic")), RowLines)
@@ -224,6 +245,8 @@ class CustomGoalUpdaterAction(BtNode):
             if inrow:
                 self._inrow_heading_map_rad = axes.heading_rad + frame_yaw
                 poses = [inrow_goal(robot, axes, float(self.get_input("delta_x_m")))]
+            elif bool(self.get_input("last_row")):
+                poses = [self._last_row_exit(lines, robot, axes)]
             elif self._turns is None:
                 extra = bool(self.get_input("extra_goals"))
                 poses = endrow_goals(

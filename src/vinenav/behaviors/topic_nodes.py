@@ -51,15 +51,20 @@ class RowsDownCounterAction(BtNode):
     """The position-agnostic end-of-mission condition: a down counter of row ends (§4.2.2).
 
     Starts at ``rows`` and counts down on every ``inrow → endrow`` switch of the
-    navigation mode (each detected end of row); publishes ``Bool(remaining == 0)`` on
-    ``topic_name`` every tick.
+    navigation mode (each detected end of row); publishes ``Bool(remaining == 0 and
+    finished)`` on ``topic_name`` every tick.
 
     Ports:
         rows (in, int): the starting value, the rows to cover.
         inrow (in, bool): the navigation mode key.
         topic_name (in, str, default ``/end_of_mission``).
+        finished (in, bool, default true): the tree's last move after the last row
+            end is done. With the default the mission ends where the last row end is
+            detected (the thesis); the packaged position-agnostic trees bind it to a
+            key they set once the robot has driven out to the last row's end.
         remaining (out, int): rows still to cover.
         row_ends (out, int): row ends detected so far (the turn number for the goals).
+        last_row_ended (out, bool): ``remaining == 0``: the last row's end was detected.
 
     Returns SUCCESS. Service: :class:`~vinenav.core.bus.Bus`.
     """
@@ -68,8 +73,20 @@ class RowsDownCounterAction(BtNode):
         input_port("rows", int, description="starting value of the counter (rows to cover)"),
         input_port("inrow", bool, description="navigation mode key, {inrow}"),
         input_port("topic_name", str, default=END_OF_MISSION_TOPIC, description="Bool topic"),
+        input_port(
+            "finished",
+            bool,
+            default=True,
+            description="the last move after the last row end is done (true: end there)",
+        ),
         output_port("remaining", int, default="{rows_remaining}", description="rows left"),
         output_port("row_ends", int, default="{row_ends}", description="row ends detected"),
+        output_port(
+            "last_row_ended",
+            bool,
+            default="{last_row_ended}",
+            description="remaining == 0: the last row's end was detected",
+        ),
     )
 
     def __init__(self, name: str = "") -> None:
@@ -93,5 +110,7 @@ class RowsDownCounterAction(BtNode):
         remaining = max(0, rows - self._ends)
         self.set_output("remaining", remaining)
         self.set_output("row_ends", self._ends)
-        self._bus.publish(str(self.get_input("topic_name")), Bool(remaining == 0))
+        self.set_output("last_row_ended", remaining == 0)
+        done = remaining == 0 and bool(self.get_input("finished"))
+        self._bus.publish(str(self.get_input("topic_name")), Bool(done))
         return Status.SUCCESS

@@ -30,7 +30,9 @@ robot knows of the field::
   run along the headland); below ``min_arc_radius_m`` ρ = 0: the Jackal drives to E,
   turns in place, crosses, turns in place and enters (skid steer, DESIGN.md §4).
 
-:func:`headland_turn` returns the poses; the goal updater adds the entry goal.
+:func:`headland_turn` returns the poses; the goal updater adds the entry goal. After
+the last row no turn follows: :func:`last_row_exit_m` is its exit alone, so the robot
+drives out to the row's end before the mission ends.
 """
 
 from __future__ import annotations
@@ -232,6 +234,29 @@ def turn_shape(
                 beyond = max(beyond, cfg.clearance_m + corner)
                 exit_m = ahead + beyond
     return TurnShape(exit_m, width, radius, beyond + radius)
+
+
+def last_row_exit_m(end_ahead_m: float | None, plan: TurnPlan, max_exit_m: float) -> float:
+    """How far ahead (m) the robot leaves the last row: the turn's first leg alone.
+
+    As :func:`turn_shape`'s exit: ``clearance_m`` beyond the end of the walls the robot
+    sees (at most ``row_end_ahead_max_m`` ahead), never farther than ``max_exit_m``;
+    with the headland known, the point beyond the walls' end stays inside it by the
+    turns' own margins (overhang, margin, the speed's overshoot). With no turn after
+    it, a turn in place's longer run-out is not needed.
+    """
+    cfg = plan.config
+    ahead = 0.0 if end_ahead_m is None else min(max(end_ahead_m, 0.0), cfg.row_end_ahead_max_m)
+    beyond = cfg.clearance_m
+    if plan.headland_m is not None:
+        limit = (
+            plan.headland_m
+            - cfg.headland_margin_m
+            - cfg.wall_overhang_m
+            - plan.speed_mps * cfg.overshoot_s
+        )
+        beyond = min(beyond, max(limit, 0.0))
+    return max(0.0, min(max_exit_m, ahead + beyond))
 
 
 def headland_turn(

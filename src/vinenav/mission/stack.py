@@ -275,6 +275,7 @@ def initial_blackboard(tree: BtTree, rows: int, safety: dict[str, float] | None 
         ("first_tf", True),
         ("gps_check", True),
         ("goal_reached", False),
+        ("rows_done", False),
         ("lidar_end", True),
     ):
         bb.set(key, value)

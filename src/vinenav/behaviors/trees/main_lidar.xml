@@ -11,13 +11,17 @@
     first_tf (bool)       compute the `local` frame on the first tick
     goal_reached (bool)   the end-row trajectory's last goal was reached
     row_ends (int)        row ends detected so far (written by the down counter)
+    rows_done (bool)      false: the robot has not yet driven out to the last row's end
+                          (the down counter ends the mission once the last row end is
+                          detected and this is true; set by the EndRow subtree's LastRowEnd)
     max_row_length_m (float) farthest in-row displacement without an end of row (RowLengthCondition)
 -->
 <root BTCPP_format="4" main_tree_to_execute="MainLidar">
   <BehaviorTree ID="MainLidar">
     <PipelineSequence name="Root">
       <RowsDownCounterAction name="EndRowDownCounter" rows="{rows}" inrow="{inrow}"
-                             topic_name="/end_of_mission" remaining="{rows_remaining}" row_ends="{row_ends}"/>
+                             topic_name="/end_of_mission" remaining="{rows_remaining}" row_ends="{row_ends}"
+                             last_row_ended="{last_row_ended}" finished="{rows_done}"/>
       <RosTopicCondition name="EndOfMission" topic_name="/end_of_mission" expected="false"/>
       <Fallback name="FirstTF">
         <Sequence name="ComputeFirstTF">
@@ -64,6 +68,22 @@
     <PipelineSequence name="EndRow">
       <BlackboardBoolCondition name="IsEndrow" key="{inrow}" expected="false"/>
       <ReactiveFallback name="Endrow">
+        <!-- The last row's end: no turn follows. The robot drives the turn's first leg
+             (just past the end of the walls it sees, 1 m at most) and the mission ends
+             there, or where it stands if that goal fails (docs/decisions.md, issue 12). -->
+        <Sequence name="LastRowEnd">
+          <BlackboardBoolCondition name="IsLastRowEnd" key="{last_row_ended}"/>
+          <ForceSuccess name="DriveOutOfRow">
+            <Sequence name="RowEndNav">
+              <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
+              <CustomGoalUpdaterAction name="RowEndGoal" inrow="false" frame_id="local"
+                                       last_row="true" exit_distance_m="1.0"
+                                       row_ends="{row_ends}" goals="{goals}"/>
+              <Nav2ClientAction name="RowEndNav" goals="{goals}" goal_reached="{goal_reached}"/>
+            </Sequence>
+          </ForceSuccess>
+          <setBlackboardBoolAction name="RowsDone" key="{rows_done}" value="true"/>
+        </Sequence>
         <Sequence name="EndrowGoalReached">
           <BlackboardBoolCondition name="GoalReached" key="{goal_reached}"/>
           <FixedFramePubNodeAction name="UpdateLocalFrame" parent_frame="map" child_frame="base_link"

@@ -51,6 +51,9 @@ WORLD = {"name": "hil", "vineyard": {"rows": 2, "row_length_m": 5.0}}
 #: Wall-time budget of each process (they always end: SIGKILL after this).
 PROCESS_TIMEOUT_S = 240.0
 MOVING_MPS = 0.2
+#: The two processes' ROS node names, and how long the graph may take to name them.
+NODES = {"/vinenav_drive", "/vinenav_robot"}
+GRAPH_TIMEOUT_S = 30.0
 
 
 @dataclass
@@ -152,8 +155,13 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
         procs.append(drive)
         want = {n for n, _ in HUMBLE_WIRE.values()}
         rig.publications = discovered(observer.participant, want, timeout_s=PROCESS_TIMEOUT_S)
-        for info in take_samples(graph, idl.ParticipantEntitiesInfo):
-            rig.nodes.update(n.node_namespace + n.node_name for n in info.node_entities_info_seq)
+        # The graph's samples may come after the endpoints were discovered: read on.
+        deadline = time.monotonic() + GRAPH_TIMEOUT_S
+        while not rig.nodes >= NODES and time.monotonic() < deadline:
+            for info in take_samples(graph, idl.ParticipantEntitiesInfo):
+                entities = info.node_entities_info_seq
+                rig.nodes.update(n.node_namespace + n.node_name for n in entities)
+            time.sleep(0.05)
         rig.mission_code, rig.mission_stdout = _finish(drive)
         robot.send_signal(signal.SIGINT)
         _, rig.robot_stdout = _finish(robot)
@@ -226,7 +234,7 @@ def test_hil_wire_names_and_types_are_humble_s(rig: Rig) -> None:
         assert dds_name in found, name
         assert found[dds_name].type_name == dds_type, name
     # And the ROS graph (ros_discovery_info) names both processes as nodes.
-    assert {"/vinenav_drive", "/vinenav_robot"} <= rig.nodes
+    assert rig.nodes >= NODES
 
 
 def test_killed_drive_leaves_the_robot_at_rest_within_half_a_second(rig: Rig) -> None:

@@ -73,44 +73,6 @@ def test_outlier_is_rejected_then_window_restarts_after_persistent_change() -> N
     assert flt.samples[0] == 1
 
 
-def _tilted(deg: float, q_m: float) -> RowLine:
-    return RowLine(math.tan(math.radians(deg)), q_m, -2.0, 6.0)
-
-
-@pytest.mark.parametrize("right_seen", [True, False])
-def test_a_wall_crossing_the_other_wall_never_restarts_its_window(right_seen: bool) -> None:
-    # a gappy left wall fitted across the wall behind it: 25° off, within the
-    # robot-heading gate, for longer than the restart count, while the right wall
-    # still reads the row (or is out of sight, its window gated and not contradicted)
-    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
-    flt = RowLinesFilter(cfg)
-    for _ in range(5):
-        flt.update(_lines(), Pose2D())
-    for _ in range(12):
-        right = RowLine(0.0, -1.4, -2.0, 6.0) if right_seen else None
-        step = flt.update(RowLines(Header(0.0, "local"), _tilted(25.0, 1.6), right), Pose2D())
-        assert not step.left_accepted
-        assert step.right_accepted == right_seen
-    left = flt.average().left
-    assert left is not None
-    assert (left.m, left.q_m) == pytest.approx((0.0, 1.4))
-
-
-def test_both_walls_turning_together_restart() -> None:
-    # the row really is elsewhere: both walls read 20° off their windows
-    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
-    flt = RowLinesFilter(cfg)
-    for _ in range(5):
-        flt.update(_lines(), Pose2D())
-    for _ in range(5):
-        flt.update(
-            RowLines(Header(0.0, "local"), _tilted(20.0, 1.4), _tilted(20.0, -1.4)), Pose2D()
-        )
-    for wall in (flt.average().left, flt.average().right):
-        assert wall is not None
-        assert math.degrees(math.atan(wall.m)) == pytest.approx(20.0)
-
-
 @pytest.mark.parametrize(
     ("y_robot", "d0", "d1"), [(0.0, 1.4, 1.4), (1.0, 0.4, 2.4), (-0.5, 1.9, 0.9)]
 )

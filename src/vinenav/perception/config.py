@@ -90,13 +90,6 @@ class RowLinesFilterConfig(ConfigModel):
     max_consecutive_rejections: int = Field(
         10, ge=1, le=10_000, description="after this many rejections in a row the window restarts"
     )
-    restart_parallel_rad: float = Field(
-        0.15,
-        gt=0.0,
-        le=1.6,
-        description="rad, a wall's window restarts only on a line this near parallel to the "
-        "other wall's average (unless that wall is gated out too or not yet gated)",
-    )
     wall_cloud_points: int = Field(
         50, ge=2, le=100_000, description="N points per averaged line in the wall cloud (§3.2.2)"
     )

@@ -14,11 +14,7 @@ from the average's by more than ``gate_slope_rad`` or when its signed distance f
 the robot differs from the average line's by more than ``gate_offset_m``. Headings
 are compared as undirected lines (modulo π) and distances in the robot's own axes,
 so the gates hold at any heading of the robot in the frame. After ``max_consecutive_rejections``
-rejections in a row the window is deemed stale: it is cleared and the new line starts it —
-unless the other wall vouches for the old window: while that wall is gated, accepts its
-lines and the new line crosses its average by more than ``restart_parallel_rad``, the
-new line is no wall of this row (the two walls of a row are parallel; a fit across a
-gappy wall and the wall behind it is not) and is rejected on.
+rejections in a row the window is deemed stale: it is cleared and the new line starts it.
 
 Distances (eq. 3.3–3.4): d0 is the perpendicular distance from the robot to the
 *left* (+y) line and d1 to the *right* one, so Δy_drift = (d0 − d1)/(d0 + d1) is
@@ -121,8 +117,8 @@ class _Wall:
         offset_diff = abs(signed_lateral_offset_m(line, pose) - signed_lateral_offset_m(avg, pose))
         return heading_diff > self._cfg.gate_slope_rad or offset_diff > self._cfg.gate_offset_m
 
-    def offer(self, line: RowLine | None, pose: Pose2D, other: _Wall) -> tuple[bool, bool]:
-        """(accepted, restarted); ``other``: the opposite wall."""
+    def offer(self, line: RowLine | None, pose: Pose2D) -> tuple[bool, bool]:
+        """(accepted, restarted)."""
         if line is None:
             return False, False
         restarted = False
@@ -130,23 +126,12 @@ class _Wall:
             self.rejections += 1
             if self.rejections < self._cfg.max_consecutive_rejections:
                 return False, False
-            if not other.allows_restart(line):
-                return False, False
             self.window.clear()
             restarted = True
         self.rejections = 0
         self.window.append((line.m, line.q_m, line.x_min_m, line.x_max_m))
         self._average = None
         return True, restarted
-
-    def allows_restart(self, line: RowLine) -> bool:
-        """False when this wall, gated and accepting, crosses ``line`` (the opposite
-        wall's candidate restart) by more than ``restart_parallel_rad``."""
-        avg = self.average()
-        if avg is None or len(self.window) < self._cfg.min_samples_for_gating or self.rejections:
-            return True
-        crossing = line_angle_difference_rad(line_heading_rad(line), line_heading_rad(avg))
-        return crossing <= self._cfg.restart_parallel_rad
 
     def reframe(self, new_in_old: Pose2D) -> None:
         """Re-express every sample in a frame whose pose in the old one is ``new_in_old``:
@@ -182,8 +167,8 @@ class RowLinesFilter:
 
     def update(self, lines: RowLines, robot_pose: Pose2D) -> FilterUpdate:
         """Offer one scan's lines (navigation frame) taken with the robot at ``robot_pose``."""
-        left_ok, left_restart = self._left.offer(lines.left, robot_pose, self._right)
-        right_ok, right_restart = self._right.offer(lines.right, robot_pose, self._left)
+        left_ok, left_restart = self._left.offer(lines.left, robot_pose)
+        right_ok, right_restart = self._right.offer(lines.right, robot_pose)
         if left_ok or right_ok:
             self._header = lines.header
         return FilterUpdate(left_ok, right_ok, left_restart, right_restart)

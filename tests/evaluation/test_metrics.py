@@ -92,8 +92,12 @@ def test_turning_a_metre_early_in_every_row_covers_none() -> None:
     world = make_world()
     poses, exits = serpentine(world, short_m=1.0, excursion_m=0.2)
     m = compute_metrics(record(poses, endrow_detections=detections_at(poses, exits)), world)
-    assert m["failure_reason"] == "incomplete_coverage"
     assert m["rows_completed"] == 0
+    # The 0.2 m excursion keeps the turn inside the block: it crosses the row line
+    # through the trellis, 0.8 m before the row's end, into row 2.
+    assert (m["failure_reason"], m["failure_at"]["row_entered"]) == ("wrong_row", 2)
+    wide = compute_metrics(record(serpentine(world, short_m=1.0, excursion_m=1.5)[0]), world)
+    assert wide["failure_reason"] == "incomplete_coverage"  # turned early, in the headland
     # 1.0 m early is just inside the 1.0 m end-of-row tolerance; see the 1.5 m test below.
     assert m["endrow"]["true_positives"] == 3
 
@@ -143,6 +147,23 @@ def test_entering_a_row_out_of_order_is_wrong_row() -> None:
     m = compute_metrics(record(poses[keep], rows_target=4), world)
     assert m["failure_reason"] == "wrong_row"
     assert m["failure_at"]["row_entered"] == 4
+
+
+def test_crossing_a_row_line_into_the_next_row_is_wrong_row() -> None:
+    # Row 1 driven to s = 12 m, then straight across its wall into row 2 (the next
+    # target row): the trellis is crossed inside the block, 8 m before the row's end.
+    world = make_world()
+    v1, v2 = world.row(1).v_m, world.row(2).v_m
+    s = np.arange(0.0, 12.0, 0.05)
+    along = np.column_stack([world.frame.to_map(s, np.full_like(s, v1)), np.zeros_like(s)])
+    v = np.linspace(v1, v2, 60)
+    across = np.column_stack([world.frame.to_map(np.full_like(v, 12.0), v), np.zeros_like(v)])
+    m = compute_metrics(record(np.vstack([along, across]), rows_target=3), world)
+    assert (m["failure_reason"], m["failure_at"]["row_entered"]) == ("wrong_row", 2)
+    # where the path meets the line between the rows, half-way across
+    s_at, v_at = world.frame.from_map(np.array([[m["failure_at"]["x_m"], m["failure_at"]["y_m"]]]))
+    assert float(s_at[0]) == pytest.approx(12.0, abs=1e-6)
+    assert float(v_at[0]) == pytest.approx((v1 + v2) / 2.0, abs=abs(v2 - v1) / 59.0 + 1e-9)
 
 
 def test_collision_and_timeout_and_tree_error_fail_the_run() -> None:

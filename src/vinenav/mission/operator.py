@@ -8,7 +8,12 @@ operator with an emergency stop, it ends the run at once when the robot
   (:meth:`~vinenav.world.truth.FieldTruth.allowed`): ``left_field``;
 - enters a row out of mission order — any row but the one it is in or the next
   target (the serpentine from the start row, :meth:`World.mission_order`; from
-  the right-most row 1, 2, …, N): ``wrong_row``.
+  the right-most row 1, 2, …, N): ``wrong_row``;
+- crosses a row's line inside the block, from one corridor straight into the one
+  beside it, whatever the order: ``wrong_row``. A robot reaches another corridor
+  through the headland; across the row it goes through the trellis, where a gap
+  of missing plants still has its posts and wires (the next target row entered
+  that way is not covered by the rule above).
 
 The same :class:`RowOrder` state machine scores a record afterwards
 (:func:`first_violation`), so a live stop and the metrics of the record agree on
@@ -57,11 +62,18 @@ class RowOrder:
         return False
 
 
-def _check(loc: Location, allowed: np.ndarray, order: RowOrder, i: int) -> Violation | None:
+def _check(
+    loc: Location, allowed: np.ndarray, order: RowOrder, i: int, came_from: int | None
+) -> Violation | None:
+    """The rule sample ``i`` breaks; ``came_from``: the corridor of the sample before,
+    None when that one was outside the block (or there is none)."""
     if not bool(allowed[i]):
         return Violation(i, "left_field")
-    if bool(loc.in_block[i]) and not order.visit(int(loc.corridor[i])):
-        return Violation(i, "wrong_row", int(loc.corridor[i]))
+    if bool(loc.in_block[i]):
+        corridor = int(loc.corridor[i])
+        crossed = came_from is not None and came_from != corridor
+        if crossed or not order.visit(corridor):
+            return Violation(i, "wrong_row", corridor)
     return None
 
 
@@ -72,11 +84,14 @@ def first_violation(world: World, xy: FloatArray, rows_target: int) -> Violation
     allowed = truth.allowed(loc)
     order = RowOrder(world.mission_order()[:rows_target])
     # Only samples that leave the area or change corridor can break a rule.
-    corridor = np.where(loc.in_block, loc.corridor, np.iinfo(np.int64).min)
+    outside = np.iinfo(np.int64).min
+    corridor = np.where(loc.in_block, loc.corridor, outside)
     changed = np.ones(len(corridor), dtype=bool)
     changed[1:] = corridor[1:] != corridor[:-1]
     for i in np.flatnonzero(changed | ~allowed):
-        found = _check(loc, allowed, order, int(i))
+        before = corridor[i - 1] if i > 0 else outside
+        came_from = None if before == outside else int(before)
+        found = _check(loc, allowed, order, int(i), came_from)
         if found is not None:
             return found
     return None
@@ -88,9 +103,11 @@ class OperatorWatch:
     def __init__(self, world: World, rows_target: int) -> None:
         self.truth = FieldTruth(world)
         self.order = RowOrder(world.mission_order()[:rows_target])
+        self._corridor: int | None = None  # of the last sample, None outside the block
 
     def check(self, x_m: float, y_m: float) -> ViolationKind | None:
         """The rule the robot at (x_m, y_m) breaks now, or None."""
         loc = self.truth.locate(np.array([[x_m, y_m]]))
-        found = _check(loc, self.truth.allowed(loc), self.order, 0)
+        found = _check(loc, self.truth.allowed(loc), self.order, 0, self._corridor)
+        self._corridor = int(loc.corridor[0]) if bool(loc.in_block[0]) else None
         return None if found is None else found.kind

@@ -20,8 +20,8 @@ from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Bool, Header, NavSatFix, RowLine, RowLines
 from vinenav.core.tf import TfBuffer, TfError
+from vinenav.mission.navigator_setup import mission_perception_config
 from vinenav.mission.nodes import mission_registry
-from vinenav.mission.stack import mission_perception_config
 from vinenav.perception import assign_sides, fit_line
 
 from .test_nodes import _Goal, _Navigator

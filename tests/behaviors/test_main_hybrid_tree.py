@@ -28,8 +28,9 @@ from vinenav.core.messages import (
 )
 from vinenav.core.tf import TfBuffer
 from vinenav.mission.config import MissionConfig
+from vinenav.mission.navigator_setup import mission_perception_config
 from vinenav.mission.nodes import mission_registry
-from vinenav.mission.stack import initial_blackboard, mission_perception_config
+from vinenav.mission.stack import initial_blackboard
 
 from .test_nodes import _Navigator
 

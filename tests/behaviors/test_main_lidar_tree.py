@@ -19,8 +19,8 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Bool, Header, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
 from vinenav.mission.config import MissionConfig
+from vinenav.mission.navigator_setup import mission_perception_config
 from vinenav.mission.nodes import mission_registry
-from vinenav.mission.stack import mission_perception_config
 
 from .test_nodes import _Goal, _Navigator
 

@@ -6,11 +6,11 @@ import pytest
 
 from vinenav.io.config import ConfigError, parse_config
 from vinenav.mission.config import MissionConfig
+from vinenav.mission.navigator_setup import mission_perception_config
 from vinenav.mission.spec import MissionSpec
 from vinenav.mission.stack import (
     global_window,
     load_mission_world,
-    mission_perception_config,
     navigator_config,
 )
 

@@ -40,9 +40,10 @@ from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
 from vinenav.core.messages import Bool, Header, LaserScan, String
 from vinenav.core.tf import TfBuffer
 from vinenav.io.config import ConfigError, load_yaml
+from vinenav.mission.navigator_setup import row_navigator_config, turn_plan
 from vinenav.mission.record import EndedBy
 from vinenav.mission.runner import BT_TRACE_TOPIC, MODE_TOPIC, trace_json
-from vinenav.mission.stack import NavigationStack, row_navigator_config, turn_plan
+from vinenav.mission.stack import NavigationStack
 
 #: What the stack publishes for the robot side and viewers (besides /cmd_vel and TF).
 STACK_TOPICS = (

@@ -23,7 +23,8 @@ vineyard"):
   ``failure_reason`` is the first that applies of: ``collision`` / ``left_field`` /
   ``wrong_row`` (whichever happened first), ``lost_row`` / ``geofence`` (the main
   tree's safety layer stopped the robot; ``failure_at`` is where it came to rest),
-  ``error``, ``timeout``, ``world_has_fewer_rows``, ``incomplete_coverage``.
+  ``stalled`` (the operator ended a run whose robot stood still; ``failure_at`` is
+  where it stood), ``error``, ``timeout``, ``world_has_fewer_rows``, ``incomplete_coverage``.
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ FAILURE_REASONS: tuple[str, ...] = (
     "wrong_row",
     "lost_row",
     "geofence",
+    "stalled",
     "error",
     "timeout",
     "world_has_fewer_rows",
@@ -164,7 +166,7 @@ def _failure(
         return violation.kind, where
     if record.ended_by in (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW):
         return str(record.ended_by.value), None
-    if record.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE) and len(xy):
+    if record.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE, EndedBy.STALLED) and len(xy):
         rest = {"t_s": float(record.t_s[-1]), "x_m": float(xy[-1, 0]), "y_m": float(xy[-1, 1])}
         return str(record.ended_by.value), rest
     if record.ended_by is not EndedBy.MISSION_COMPLETE:

@@ -53,7 +53,13 @@ def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
         ax.scatter(
             c[:, 0], c[:, 1], marker="*", s=120, color="#000000", zorder=6, label="collision"
         )
-    stops = (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW, EndedBy.LOST_ROW, EndedBy.GEOFENCE)
+    stops = (
+        EndedBy.LEFT_FIELD,
+        EndedBy.WRONG_ROW,
+        EndedBy.LOST_ROW,
+        EndedBy.GEOFENCE,
+        EndedBy.STALLED,
+    )
     if record.ended_by in stops and len(xy):
         ax.scatter(
             xy[-1:, 0],

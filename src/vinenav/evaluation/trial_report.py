@@ -42,6 +42,7 @@ _REASON_COLOURS = {
     "left_field": "#ff7f0e",
     "wrong_row": "#9467bd",
     "timeout": "#1f77b4",
+    "stalled": "#17becf",
     "error": "#8c564b",
     "incomplete_coverage": "#e377c2",
 }

@@ -210,6 +210,20 @@ class MissionConfig(ConfigModel):
         description="m, geofence growth without a world file (vinenav drive): the low end of "
         "the 4–6 m headlands of DESIGN.md §4",
     )
+    stall_timeout_s: float = Field(
+        180.0,
+        gt=0.0,
+        le=86_400.0,
+        description="s, the operator ends a run (stalled) whose robot has not moved "
+        "stall_distance_m for this long: far above every wait of the stack (a GNSS "
+        "outage 30 s, a person in the row 10 s, a silent LiDAR)",
+    )
+    stall_distance_m: float = Field(
+        0.5,
+        gt=0.0,
+        le=100.0,
+        description="m, the distance from where the robot stood that counts as moving on",
+    )
     brake_timeout_s: float = Field(
         3.0,
         gt=0.0,

@@ -53,6 +53,9 @@ class EndedBy(StrEnum):
     GEOFENCE = "geofence"
     """The main BT's safety layer stopped the robot before a trustworthy fix crossed the
     field outline grown by the headland (behaviors.geofence)."""
+    STALLED = "stalled"
+    """The operator ended the run: the robot had not moved ``stall_distance_m`` for
+    ``stall_timeout_s`` of sim time (MissionConfig); someone has to walk over."""
 
 
 @dataclass(frozen=True, slots=True)

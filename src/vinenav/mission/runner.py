@@ -13,15 +13,17 @@ command until the robot is at rest, :mod:`vinenav.behaviors.safety`), when the m
 returns FAILURE otherwise (an error naming the failing node),
 at the first collision, when the operator stops the robot
 (:mod:`~vinenav.mission.operator`: it left the field or entered a row out of
-order), or when the sim-time budget runs out; the main tree
-is then halted (which cancels the navigation goal) and a zero ``/cmd_vel`` stops the
-robot. The wiring is :mod:`~vinenav.mission.stack`, the record's probe
-:mod:`~vinenav.mission.probe`, the rates and budget :class:`MissionConfig`.
+order; or it stood still for ``stall_timeout_s``: ``stalled``), or when the sim-time
+budget runs out; the main tree is then halted (which cancels the navigation goal)
+and a zero ``/cmd_vel`` stops the robot. The wiring is :mod:`~vinenav.mission.stack`,
+the record's probe :mod:`~vinenav.mission.probe`, the rates and budget
+:class:`MissionConfig`.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -118,6 +120,9 @@ class _Mission:
         self.tree = self.stack.tree
         self.probe = RunProbe()
         self.operator = OperatorWatch(world, self.rows)
+        start = self.sim.ground_truth
+        #: Where the robot last stood still from, and since when (x_m, y_m, t_s).
+        self._stood = (start.x_m, start.y_m, 0.0)
         self.ended_by: EndedBy | None = None
         self.error: str | None = None
         self.recorder: Recorder | None = None
@@ -190,6 +195,17 @@ class _Mission:
         stop = self.operator.check(truth.x_m, truth.y_m)
         if stop is not None and self.ended_by is None:
             self.ended_by = EndedBy(stop)
+        self._watch_stall(now_s, truth.x_m, truth.y_m)
+
+    def _watch_stall(self, now_s: float, x_m: float, y_m: float) -> None:
+        """End the run (stalled) once the robot stayed within ``stall_distance_m`` of
+        where it stood for ``stall_timeout_s``: a person at the field edge walks over."""
+        cfg = self.spec.config
+        x0, y0, t0 = self._stood
+        if math.hypot(x_m - x0, y_m - y0) > cfg.stall_distance_m:
+            self._stood = (x_m, y_m, now_s)
+        elif now_s - t0 >= cfg.stall_timeout_s - 1e-9 and self.ended_by is None:
+            self.ended_by = EndedBy.STALLED
 
     def _schedule_teleop(self, now_s: float) -> None:
         for w in self.teleop:

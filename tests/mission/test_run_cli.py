@@ -135,3 +135,21 @@ def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(
     assert metrics["failure_reason"] == "error"
     assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/Boom"
     assert metrics["mission_time_s"] < 1.0  # at once, not at the timeout
+
+
+def test_a_reader_that_leaves_the_pipe_is_no_traceback() -> None:
+    # `vinenav … | head -1`: the reader closes the pipe before the command writes
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vinenav.cli.main", "tree", "show", "main_lidar"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    proc.stdout.close()
+    _out, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err
+    assert proc.returncode == 141

@@ -215,24 +215,18 @@ def turn_shape(
         width = spacing_m - offset
     if not width > 0.0:
         raise GoalComputationError(f"turn width must be > 0, got {width}")
-    ahead = 0.0 if end_ahead_m is None else min(max(end_ahead_m, 0.0), cfg.row_end_ahead_max_m)
+    ahead = _walls_end_ahead_m(end_ahead_m, plan)
     exit_m = min(max_exit_m, ahead + cfg.clearance_m) if max_exit_m > 0.0 else 0.0
     beyond = exit_m - ahead  # where the turn starts, beyond the end of the walls seen
     radius = width / 2.0
-    if plan.headland_m is not None:
-        limit = (
-            plan.headland_m
-            - cfg.headland_margin_m
-            - cfg.wall_overhang_m
-            - plan.speed_mps * cfg.overshoot_s
-        )
-        if beyond + radius > limit:
-            radius = max(limit - beyond, 0.0)
-            if radius < cfg.min_arc_radius_m:
-                radius = 0.0
-                corner = plan.half_width_m + cfg.lookahead_m(plan.speed_mps) / math.sqrt(2.0)
-                beyond = max(beyond, cfg.clearance_m + corner)
-                exit_m = ahead + beyond
+    limit = _headland_limit_m(plan)
+    if limit is not None and beyond + radius > limit:
+        radius = max(limit - beyond, 0.0)
+        if radius < cfg.min_arc_radius_m:
+            radius = 0.0
+            corner = plan.half_width_m + cfg.lookahead_m(plan.speed_mps) / math.sqrt(2.0)
+            beyond = max(beyond, cfg.clearance_m + corner)
+            exit_m = ahead + beyond
     return TurnShape(exit_m, width, radius, beyond + radius)
 
 
@@ -245,18 +239,33 @@ def last_row_exit_m(end_ahead_m: float | None, plan: TurnPlan, max_exit_m: float
     turns' own margins (overhang, margin, the speed's overshoot). With no turn after
     it, a turn in place's longer run-out is not needed.
     """
-    cfg = plan.config
-    ahead = 0.0 if end_ahead_m is None else min(max(end_ahead_m, 0.0), cfg.row_end_ahead_max_m)
-    beyond = cfg.clearance_m
-    if plan.headland_m is not None:
-        limit = (
-            plan.headland_m
-            - cfg.headland_margin_m
-            - cfg.wall_overhang_m
-            - plan.speed_mps * cfg.overshoot_s
-        )
+    ahead = _walls_end_ahead_m(end_ahead_m, plan)
+    beyond = plan.config.clearance_m
+    limit = _headland_limit_m(plan)
+    if limit is not None:
         beyond = min(beyond, max(limit, 0.0))
     return max(0.0, min(max_exit_m, ahead + beyond))
+
+
+def _walls_end_ahead_m(end_ahead_m: float | None, plan: TurnPlan) -> float:
+    """The end of the walls seen ahead (m), within 0 … ``row_end_ahead_max_m`` (0: unknown)."""
+    if end_ahead_m is None:
+        return 0.0
+    return min(max(end_ahead_m, 0.0), plan.config.row_end_ahead_max_m)
+
+
+def _headland_limit_m(plan: TurnPlan) -> float | None:
+    """How far beyond the walls' end (m) a turn may reach inside the known headland:
+    less the margin, the walls' overhang and the speed's overshoot (None: unknown)."""
+    if plan.headland_m is None:
+        return None
+    cfg = plan.config
+    return (
+        plan.headland_m
+        - cfg.headland_margin_m
+        - cfg.wall_overhang_m
+        - plan.speed_mps * cfg.overshoot_s
+    )
 
 
 def headland_turn(

@@ -64,13 +64,43 @@ def test_outlier_is_rejected_then_window_restarts_after_persistent_change() -> N
     assert left is not None
     assert left.q_m == pytest.approx(1.4)
     assert not flt.update(_lines(q_left=2.5), Pose2D()).left_accepted  # 3rd in a row
-    restart = flt.update(_lines(q_left=2.5), Pose2D())  # 4th rejection in a row: restart
+    # 4th rejection in a row, but the streak holds the tilted line: no wall yet
+    assert not flt.update(_lines(q_left=2.5), Pose2D()).left_accepted
+    assert not flt.update(_lines(q_left=2.5), Pose2D()).left_accepted  # still in the streak
+    restart = flt.update(_lines(q_left=2.5), Pose2D())  # the last 4 agree: restart
     assert restart.left_accepted
     assert restart.left_restarted
     left = flt.average().left
     assert left is not None
     assert left.q_m == pytest.approx(2.5)
     assert flt.samples[0] == 1
+
+
+def test_scattered_lines_never_restart_a_window() -> None:
+    # A row's end: the fit runs across gaps into whatever stands beyond, and its lines
+    # scatter; however long that lasts, the wall the robot followed stays.
+    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
+    flt = RowLinesFilter(cfg)
+    for _ in range(5):
+        flt.update(_lines(), Pose2D())
+    for i in range(20):
+        q = 2.5 if i % 2 == 0 else 3.2  # 0.7 m apart: never within gate_offset_m 0.3
+        assert not flt.update(_lines(q_left=q), Pose2D()).left_accepted, i
+    left = flt.average().left
+    assert left is not None
+    assert left.q_m == pytest.approx(1.4)
+
+
+def test_a_line_across_the_robot_never_restarts_a_window() -> None:
+    # 40° off the robot's heading (beyond max_heading_to_robot_rad 0.5 rad): no wall
+    # beside the robot runs there, however many such lines come in a row.
+    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
+    flt = RowLinesFilter(cfg)
+    for _ in range(5):
+        flt.update(_lines(), Pose2D())
+    for i in range(12):
+        assert not flt.update(_lines(m=0.84), Pose2D()).left_accepted, i
+    assert flt.samples[0] == 5
 
 
 @pytest.mark.parametrize(

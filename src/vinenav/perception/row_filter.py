@@ -14,7 +14,14 @@ from the average's by more than ``gate_slope_rad`` or when its signed distance f
 the robot differs from the average line's by more than ``gate_offset_m``. Headings
 are compared as undirected lines (modulo π) and distances in the robot's own axes,
 so the gates hold at any heading of the robot in the frame. After ``max_consecutive_rejections``
-rejections in a row the window is deemed stale: it is cleared and the new line starts it.
+rejections in a row the window is deemed stale: it is cleared and the new line starts it,
+but only on evidence that a wall stands there: the new line passes the robot-heading
+test, and every line of the rejected streak lies within both gates of it. A window
+that went stale (a bad scan that reset it, a frame that moved) is followed by the
+same wall, line after line; at a row's end the fit runs across gaps and headland into
+whatever stands beyond, and its lines scatter (−4° … −42° in ten ticks at a sweep
+world's row end, a 54° line at a curved row's end), so they never restart a window
+— docs/decisions.md, "A restart needs a wall".
 
 Distances (eq. 3.3–3.4): d0 is the perpendicular distance from the robot to the
 *left* (+y) line and d1 to the *right* one, so Δy_drift = (d0 − d1)/(d0 + d1) is
@@ -89,6 +96,21 @@ class FilterUpdate:
     right_restarted: bool = False
 
 
+def _moved(
+    sample: tuple[float, float, float, float], inverse: Pose2D
+) -> tuple[float, float, float, float] | None:
+    """Line sample (m, q, x_min, x_max) through its two ends moved by ``inverse``;
+    None when it is vertical in the new frame (no y = m·x + q holds it)."""
+    m, q, x0, x1 = sample
+    a = inverse.compose(Pose2D(x0, m * x0 + q, 0.0))
+    b = inverse.compose(Pose2D(x1, m * x1 + q, 0.0))
+    dx = b.x_m - a.x_m
+    if abs(dx) < 1e-9:
+        return None
+    m_new = (b.y_m - a.y_m) / dx
+    return (m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m))
+
+
 class _Wall:
     """The window of one wall."""
 
@@ -96,6 +118,7 @@ class _Wall:
         self._cfg = cfg
         self.window: deque[tuple[float, float, float, float]] = deque(maxlen=cfg.window_size)
         self.rejections = 0
+        self._streak: deque[RowLine] = deque(maxlen=cfg.max_consecutive_rejections)
         self._average: RowLine | None = None
 
     def average(self) -> RowLine | None:
@@ -124,35 +147,49 @@ class _Wall:
         restarted = False
         if self.is_outlier(line, pose):
             self.rejections += 1
-            if self.rejections < self._cfg.max_consecutive_rejections:
+            self._streak.append(line)
+            if self.rejections < self._cfg.max_consecutive_rejections or not self._restarts(
+                line, pose
+            ):
                 return False, False
             self.window.clear()
             restarted = True
         self.rejections = 0
+        self._streak.clear()
         self.window.append((line.m, line.q_m, line.x_min_m, line.x_max_m))
         self._average = None
         return True, restarted
 
+    def _restarts(self, line: RowLine, pose: Pose2D) -> bool:
+        """A stale window restarts on ``line`` only if a wall stands there: the line is
+        plausible beside the robot and the whole rejected streak agrees with it."""
+        cfg = self._cfg
+        heading = line_heading_rad(line)
+        if line_angle_difference_rad(heading, pose.yaw_rad) > cfg.max_heading_to_robot_rad:
+            return False
+        offset = signed_lateral_offset_m(line, pose)
+        return all(
+            line_angle_difference_rad(line_heading_rad(old), heading) <= cfg.gate_slope_rad
+            and abs(signed_lateral_offset_m(old, pose) - offset) <= cfg.gate_offset_m
+            for old in self._streak
+        )
+
     def reframe(self, new_in_old: Pose2D) -> None:
-        """Re-express every sample in a frame whose pose in the old one is ``new_in_old``:
-        each line through its two ends (x_min, x_max), moved, fitted again."""
+        """Re-express every sample (and the rejected streak) in a frame whose pose in
+        the old one is ``new_in_old``: each line through its two ends, moved, refitted."""
         inverse = new_in_old.inverse()
-        moved: list[tuple[float, float, float, float]] = []
-        for m, q, x0, x1 in self.window:
-            a = inverse.compose(Pose2D(x0, m * x0 + q, 0.0))
-            b = inverse.compose(Pose2D(x1, m * x1 + q, 0.0))
-            dx = b.x_m - a.x_m
-            if abs(dx) < 1e-9:  # vertical in the new frame: no y = m·x + q holds it
-                continue
-            m_new = (b.y_m - a.y_m) / dx
-            moved.append((m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m)))
+        moved = [_moved(sample, inverse) for sample in self.window]
         self.window.clear()
-        self.window.extend(moved)
+        self.window.extend(s for s in moved if s is not None)
+        streak = [_moved((r.m, r.q_m, r.x_min_m, r.x_max_m), inverse) for r in self._streak]
+        self._streak.clear()
+        self._streak.extend(RowLine(*s) for s in streak if s is not None)
         self._average = None
 
     def clear(self) -> None:
         self.window.clear()
         self.rejections = 0
+        self._streak.clear()
         self._average = None
 
 

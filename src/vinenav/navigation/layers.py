@@ -68,14 +68,48 @@ def scan_clear_cells(
     length = clear_len_m[::step]
     n_samples = max(1, math.ceil(float(length.max(initial=0.0)) / resolution_m))
     k = np.arange(n_samples, dtype=np.float32)
-    valid = (start_m + resolution_m * k)[None, :] < length[:, None]
+    along_m = (start_m + resolution_m * k)[None, :]
     fx = (origin_xy[0] - grid_origin_xy[0] + d[:, 0] * start_m) / resolution_m
     fy = (origin_xy[1] - grid_origin_xy[1] + d[:, 1] * start_m) / resolution_m
-    # Cell coordinates of every sample, floored in place; one mask keeps the samples
-    # on their ray and inside the grid, and the flat index is formed in float64
-    # (exact: whole numbers far below 2**53) before the one cast of the kept ones.
-    # The same cells, in the same order, as masking and casting x and y apart, with
-    # fewer grid-sized temporaries (measured 476 → 270 µs per local scan).
+    # In blocks of rays: a whole scan's (rays × samples) float64 grid is ~170 KiB, over
+    # glibc's 128 KiB mmap threshold, so each temporary would be fresh pages mapped and
+    # faulted in on every call; a block's fit in the heap. The cells come out in the
+    # same order as from one whole-scan pass.
+    blocks = [
+        _block_cells(
+            fx[i : i + _RAYS_PER_BLOCK],
+            fy[i : i + _RAYS_PER_BLOCK],
+            d[i : i + _RAYS_PER_BLOCK],
+            k,
+            along_m < length[i : i + _RAYS_PER_BLOCK, None],
+            shape,
+        )
+        for i in range(0, len(d), _RAYS_PER_BLOCK)
+    ]
+    out: IntArray = np.concatenate(blocks).astype(np.intp)
+    return out
+
+
+#: Rays per block of :func:`scan_clear_cells`: 64 × 60 samples × 8 bytes = 30 KiB.
+_RAYS_PER_BLOCK = 64
+
+
+def _block_cells(
+    fx: FloatArray,
+    fy: FloatArray,
+    d: NDArray[np.float32],
+    k: NDArray[np.float32],
+    valid: NDArray[np.bool_],
+    shape: tuple[int, int],
+) -> FloatArray:
+    """Flat indices (as float64) of the samples ``k`` of rays starting at cell
+    coordinates (fx, fy) along ``d``, where ``valid`` and inside the grid.
+
+    The cell coordinates are floored in place; one mask keeps the samples on their
+    ray and inside the grid, and the flat index is formed in float64 (exact: whole
+    numbers far below 2**53) before the caller's one cast. The same cells, in the
+    same order, as masking and casting x and y apart, with fewer temporaries.
+    """
     gx = fx[:, None] + d[:, 0:1] * k[None, :]
     np.floor(gx, out=gx)
     gy = fy[:, None] + d[:, 1:2] * k[None, :]
@@ -87,8 +121,8 @@ def scan_clear_cells(
     valid &= gy < ny
     gy *= nx
     gy += gx
-    out: IntArray = gy[valid].astype(np.intp)
-    return out
+    cells: FloatArray = gy[valid]
+    return cells
 
 
 def _inside(ix: IntArray, iy: IntArray, nx: int, ny: int) -> NDArray[np.bool_]:

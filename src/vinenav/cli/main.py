@@ -46,20 +46,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser, with every registered sub-command."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every registered sub-command, or with ``command`` alone.
+
+    A known ``command`` (``"run"``) registers only its own module: a run does not
+    import what the other commands need (about 0.5 s of CPU per process). Anything
+    else (``--help``, ``--version``, a typo) gets the full parser and its messages.
+    """
+    modules = COMMAND_MODULES
+    if command is not None and f"{command}_cmd" in COMMAND_MODULES:
+        modules = (f"{command}_cmd",)
     parser = _Parser(prog="vinenav", description="Vineyard row coverage driven by behavior trees.")
     parser.add_argument("--version", action="version", version=f"vinenav {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in COMMAND_MODULES:
+    for name in modules:
         importlib.import_module(f"vinenav.cli.{name}").register(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(words[0] if words else None)
+    args = parser.parse_args(words)
     func = getattr(args, "func", None)
     if func is None:
         parser.print_help()

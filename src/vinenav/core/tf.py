@@ -3,8 +3,9 @@
 Frames: ``map`` → ``odom`` → ``base_link`` → ``laser``, plus ``local`` (child of
 ``map``), the dynamic navigation frame of the position-agnostic algorithm (§3.4.3).
 Each child has one parent; ``set_transform`` replaces the latest value (no
-interpolation: every consumer runs on the same deterministic clock). Lookups are
-memoised until the next ``set_transform`` (the same arithmetic, done once).
+interpolation: every consumer runs on the same deterministic clock). Lookups and
+the oldest stamps of their chains are memoised until the next ``set_transform``
+(the same arithmetic, done once).
 
 ``lookup(target, source)`` returns ``T_target_source``: the pose of ``source`` in
 ``target``, which maps points from ``source`` into ``target``.
@@ -37,6 +38,7 @@ class TfBuffer:
         # Chains to the root, computed once per frame between two set_transform calls.
         self._chains: dict[str, tuple[str, Pose2D]] = {}
         self._lookups: dict[tuple[str, str], Pose2D] = {}
+        self._oldest: dict[tuple[str, str], float] = {}
 
     def set_transform(
         self, parent: str, child: str, pose: Pose2D, stamp_s: float, *, static: bool = False
@@ -53,6 +55,7 @@ class TfBuffer:
             raise TfError(f"transform {parent!r} -> {child!r} is not finite: {pose}")
         self._chains.clear()
         self._lookups.clear()
+        self._oldest.clear()
         self._parent[child] = parent
         self._transform[child] = pose
         self._stamp_s[child] = stamp_s
@@ -84,6 +87,10 @@ class TfBuffer:
         What ``T_target_source`` is only as fresh as: Nav2's ``transform_tolerance``
         compares this age with the clock.
         """
+        key = (target, source)
+        cached = self._oldest.get(key)
+        if cached is not None:
+            return cached
         self.lookup(target, source)  # raises if not connected
         up = self._ancestors(source)
         down = self._ancestors(target)
@@ -95,6 +102,7 @@ class TfBuffer:
                     break
                 if child in self._parent and not self._static[child]:
                     oldest = min(oldest, self._stamp_s[child])
+        self._oldest[key] = oldest
         return oldest
 
     def _ancestors(self, frame: str) -> list[str]:

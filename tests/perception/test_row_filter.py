@@ -91,6 +91,24 @@ def test_scattered_lines_never_restart_a_window() -> None:
     assert left.q_m == pytest.approx(1.4)
 
 
+def test_the_wall_beyond_a_gap_never_restarts_a_window() -> None:
+    # Walls at ±1.4 m: a 2.8 m corridor. Through a gap of missing plants the fit finds
+    # the wall beyond, 3.3 m out, line after line: parallel and consistent, but
+    # farther from the robot than the corridor is wide.
+    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
+    flt = RowLinesFilter(cfg)
+    for _ in range(5):
+        flt.update(_lines(), Pose2D())
+    assert flt.corridor_m == pytest.approx(2.8)
+    for i in range(12):
+        assert not flt.update(_lines(q_left=3.3), Pose2D()).left_accepted, i
+    left = flt.average().left
+    assert left is not None
+    assert left.q_m == pytest.approx(1.4)
+    flt.reset()  # a new row: its corridor is sensed again
+    assert flt.corridor_m is None
+
+
 def test_a_line_across_the_robot_never_restarts_a_window() -> None:
     # 40° off the robot's heading (beyond max_heading_to_robot_rad 0.5 rad): no wall
     # beside the robot runs there, however many such lines come in a row.

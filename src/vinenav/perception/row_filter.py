@@ -16,7 +16,10 @@ are compared as undirected lines (modulo π) and distances in the robot's own ax
 so the gates hold at any heading of the robot in the frame. After ``max_consecutive_rejections``
 rejections in a row the window is deemed stale: it is cleared and the new line starts it,
 but only on evidence that a wall stands there: the new line passes the robot-heading
-test, and every line of the rejected streak lies within both gates of it. A window
+test, every line of the rejected streak lies within both gates of it, and it is no
+farther from the robot than the widest corridor both gated, parallel walls have shown
+in this row (the wall beyond a gap of missing plants stands a corridor and a canopy
+farther out). A window
 that went stale (a bad scan that reset it, a frame that moved) is followed by the
 same wall, line after line; at a row's end the fit runs across gaps and headland into
 whatever stands beyond, and its lines scatter (−4° … −42° in ten ticks at a sweep
@@ -140,8 +143,10 @@ class _Wall:
         offset_diff = abs(signed_lateral_offset_m(line, pose) - signed_lateral_offset_m(avg, pose))
         return heading_diff > self._cfg.gate_slope_rad or offset_diff > self._cfg.gate_offset_m
 
-    def offer(self, line: RowLine | None, pose: Pose2D) -> tuple[bool, bool]:
-        """(accepted, restarted)."""
+    def offer(
+        self, line: RowLine | None, pose: Pose2D, corridor_m: float | None = None
+    ) -> tuple[bool, bool]:
+        """(accepted, restarted); ``corridor_m``: the widest corridor sensed in this row."""
         if line is None:
             return False, False
         restarted = False
@@ -149,7 +154,7 @@ class _Wall:
             self.rejections += 1
             self._streak.append(line)
             if self.rejections < self._cfg.max_consecutive_rejections or not self._restarts(
-                line, pose
+                line, pose, corridor_m
             ):
                 return False, False
             self.window.clear()
@@ -160,14 +165,17 @@ class _Wall:
         self._average = None
         return True, restarted
 
-    def _restarts(self, line: RowLine, pose: Pose2D) -> bool:
+    def _restarts(self, line: RowLine, pose: Pose2D, corridor_m: float | None) -> bool:
         """A stale window restarts on ``line`` only if a wall stands there: the line is
-        plausible beside the robot and the whole rejected streak agrees with it."""
+        plausible beside the robot, no farther from it than the corridor is wide, and
+        the whole rejected streak agrees with it."""
         cfg = self._cfg
         heading = line_heading_rad(line)
         if line_angle_difference_rad(heading, pose.yaw_rad) > cfg.max_heading_to_robot_rad:
             return False
         offset = signed_lateral_offset_m(line, pose)
+        if corridor_m is not None and abs(offset) > corridor_m:
+            return False
         return all(
             line_angle_difference_rad(line_heading_rad(old), heading) <= cfg.gate_slope_rad
             and abs(signed_lateral_offset_m(old, pose) - offset) <= cfg.gate_offset_m
@@ -201,14 +209,37 @@ class RowLinesFilter:
         self._left = _Wall(self.config)
         self._right = _Wall(self.config)
         self._header = Header(0.0, "")
+        self._corridor_m: float | None = None
 
     def update(self, lines: RowLines, robot_pose: Pose2D) -> FilterUpdate:
         """Offer one scan's lines (navigation frame) taken with the robot at ``robot_pose``."""
-        left_ok, left_restart = self._left.offer(lines.left, robot_pose)
-        right_ok, right_restart = self._right.offer(lines.right, robot_pose)
+        corridor = self._corridor_m
+        left_ok, left_restart = self._left.offer(lines.left, robot_pose, corridor)
+        right_ok, right_restart = self._right.offer(lines.right, robot_pose, corridor)
         if left_ok or right_ok:
             self._header = lines.header
+        if left_ok and right_ok and not (left_restart or right_restart):
+            self._sense_corridor(robot_pose)
         return FilterUpdate(left_ok, right_ok, left_restart, right_restart)
+
+    @property
+    def corridor_m(self) -> float | None:
+        """The widest corridor (m) both gated walls have shown in this row, or None."""
+        return self._corridor_m
+
+    def _sense_corridor(self, pose: Pose2D) -> None:
+        """Widen the row's corridor to the gated walls' distance apart at the robot,
+        when both windows gate and their averages are parallel (a row's walls)."""
+        cfg = self.config
+        left, right = self._left.average(), self._right.average()
+        gated = min(len(self._left.window), len(self._right.window))
+        if left is None or right is None or gated < cfg.min_samples_for_gating:
+            return
+        skew = line_angle_difference_rad(line_heading_rad(left), line_heading_rad(right))
+        if skew > cfg.gate_slope_rad:
+            return
+        width = abs(signed_lateral_offset_m(left, pose) - signed_lateral_offset_m(right, pose))
+        self._corridor_m = width if self._corridor_m is None else max(self._corridor_m, width)
 
     def reframe(self, new_in_old: Pose2D) -> None:
         """Keep every sample, re-expressed in the navigation frame's new pose
@@ -218,9 +249,10 @@ class RowLinesFilter:
         self._right.reframe(new_in_old)
 
     def reset(self) -> None:
-        """Forget every sample (row entry, new navigation frame)."""
+        """Forget every sample and the corridor (row entry, new navigation frame)."""
         self._left.clear()
         self._right.clear()
+        self._corridor_m = None
 
     @property
     def samples(self) -> tuple[int, int]:

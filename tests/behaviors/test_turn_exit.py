@@ -42,7 +42,13 @@ def _wall_points() -> np.ndarray:
     return np.concatenate(points)
 
 
-def _goals(*, with_scan: bool, lines_end_x_m: float = 20.0, last_row: bool = False) -> list[Pose2D]:
+def _goals(
+    *,
+    with_scan: bool,
+    lines_end_x_m: float = 20.0,
+    last_row: bool = False,
+    lidar_end: bool = True,
+) -> list[Pose2D]:
     clock, bus, tf = Clock(), Bus(), TfBuffer()
     bb = Blackboard()
     plan = TurnPlan(TurnConfig(), headland_m=2.5, speed_mps=0.5, half_width_m=0.2159)
@@ -66,6 +72,8 @@ def _goals(*, with_scan: bool, lines_end_x_m: float = 20.0, last_row: bool = Fal
     attrs = {"inrow": "false", "frame_id": "local", "extra_goals": "true", "first_turn": "left"}
     if last_row:
         attrs["last_row"] = "true"
+    if not lidar_end:
+        attrs["lidar_end"] = "false"
     node.bind(bb, attrs)
     node.setup(context=ctx)
     for _ in node.tick():
@@ -95,6 +103,17 @@ def test_after_the_last_row_the_robot_drives_the_turns_exit_alone(
 ) -> None:
     (goal,) = _goals(with_scan=with_scan, last_row=True)
     assert (goal.x_m, goal.y_m, goal.yaw_rad) == pytest.approx((exit_x_m, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("last_row", [False, True])
+def test_a_row_end_from_the_waypoints_caps_the_walls_end_at_its_own_reach(last_row: bool) -> None:
+    # The hybrid ended the row on GNSS: the robot stands at the plan's row end, so the
+    # walls end at most waypoint_end_ahead_max_m (0.35 m) ahead, whatever the scan's
+    # 0.25 m bins (0.5 m) or the lines (2 m) say: the exit is 0.35 + 0.35 m ahead.
+    goal = _goals(with_scan=True, last_row=last_row, lidar_end=False)[0]
+    assert goal.x_m == pytest.approx(ROBOT_X_M + 0.35 + 0.35)
+    goal = _goals(with_scan=False, last_row=last_row, lidar_end=False)[0]
+    assert goal.x_m == pytest.approx(ROBOT_X_M + 0.35 + 0.35)
 
 
 def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> None:

@@ -83,6 +83,10 @@ class CustomGoalUpdaterAction(BtNode):
         last_row (in, bool, default false): end row only: the last row's end, one goal
             along the row, ``exit_distance_m`` ahead at most (with a TurnPlan the
             turn's exit: just past the end of the walls seen; without, exactly).
+        lidar_end (in, bool, default true): end row only: false when the row's end came
+            from the GNSS waypoints (the hybrid's ``{lidar_end}``): the robot stands at
+            the plan's row end, so the walls end at most the TurnPlan's
+            ``waypoint_end_ahead_max_m`` ahead, not ``row_end_ahead_max_m``.
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
@@ -112,6 +116,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("row_ends", int, default="{row_ends}", description="row ends detected"),
         input_port("scan_topic", str, default="/scan", description="LaserScan (wall ends)"),
         input_port("last_row", bool, default=False, description="end row: exit goal only"),
+        input_port("lidar_end", bool, default=True, description="false: row end from GNSS"),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
 
@@ -165,6 +170,17 @@ class CustomGoalUpdaterAction(BtNode):
             return view.end_m
         return min(view.end_m, from_lines)
 
+    def _walls_end_m(
+        self, lines: RowLines, robot: Pose2D, axes: RowAxes, plan: TurnPlan
+    ) -> float | None:
+        """:meth:`wall_end_m` within the reach of the test that ended the row: the
+        LiDAR's ``row_end_ahead_max_m``, or the waypoints' ``waypoint_end_ahead_max_m``."""
+        cfg = plan.config
+        lidar = bool(self.get_input("lidar_end"))
+        reach = cfg.row_end_ahead_max_m if lidar else cfg.waypoint_end_ahead_max_m
+        ahead = self.wall_end_m(lines, robot, axes, reach)
+        return ahead if ahead is None or lidar else min(ahead, reach)
+
     def _headland_turn(
         self, lines: RowLines, robot: Pose2D, axes: RowAxes, turn: int, first_left: bool
     ) -> list[Pose2D]:
@@ -176,7 +192,7 @@ class CustomGoalUpdaterAction(BtNode):
         shape = turn_shape(
             axes,
             turn_left=left,
-            end_ahead_m=self.wall_end_m(lines, robot, axes, plan.config.row_end_ahead_max_m),
+            end_ahead_m=self._walls_end_m(lines, robot, axes, plan),
             spacing_m=plan_spacing_m(self._plan, turn),
             plan=plan,
             max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
@@ -204,7 +220,7 @@ class CustomGoalUpdaterAction(BtNode):
         if plan is None:
             exit_m = max(0.0, max_exit)
         else:
-            ahead = self.wall_end_m(lines, robot, axes, plan.config.row_end_ahead_max_m)
+            ahead = self._walls_end_m(lines, robot, axes, plan)
             exit_m = last_row_exit_m(ahead, plan, max_exit)
         ux, uy = axes.u
         yaw = wrap_angle(axes.heading_rad)

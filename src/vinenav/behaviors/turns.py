@@ -68,6 +68,15 @@ class TurnConfig(ConfigModel):
         "(the end-of-row test's reach, §3.4.4 x_end_threshold_m); a wall seen "
         "farther on is not trusted to end there",
     )
+    waypoint_end_ahead_max_m: float = Field(
+        0.35,
+        ge=0.0,
+        le=20.0,
+        description="m, 0–20, with the row end from the GNSS waypoints (the hybrid: the "
+        "robot stands within 0.1 m of the plan's row end) the walls end at most this far "
+        "ahead: the last plant's canopy (wall_overhang_m) and that test's threshold; the "
+        "scan's 0.25 m bins read farther",
+    )
     wall_overhang_m: float = Field(
         0.25,
         ge=0.0,

@@ -94,7 +94,8 @@
               <setBlackboardBoolAction name="DisableClustering" key="{clustering}" value="false"/>
               <CustomGoalUpdaterAction name="RowEndGoal" inrow="false" frame_id="local"
                                        last_row="true" exit_distance_m="1.0"
-                                       row_ends="{row_ends}" goals="{goals}"/>
+                                       lidar_end="{lidar_end}" row_ends="{row_ends}"
+                                       goals="{goals}"/>
               <Nav2ClientAction name="RowEndNav" goals="{goals}" goal_reached="{goal_reached}"/>
             </Sequence>
           </ForceSuccess>
@@ -114,7 +115,8 @@
           <CustomGoalUpdaterAction name="EndRowGoals" inrow="false" frame_id="local"
                                    goals_number="6" theta_tot_deg="180" extra_goals="true"
                                    exit_distance_m="1.0" entry_distance_m="1.5"
-                                   first_turn="auto" row_ends="{row_ends}" goals="{goals}"/>
+                                   first_turn="auto" lidar_end="{lidar_end}"
+                                   row_ends="{row_ends}" goals="{goals}"/>
           <Nav2ClientAction name="EndRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
         </Sequence>
       </ReactiveFallback>

@@ -76,35 +76,39 @@ def test_outlier_is_rejected_then_window_restarts_after_persistent_change() -> N
     assert flt.samples[0] == 1
 
 
+def _settled() -> RowLinesFilter:
+    """A filter that restarts after 4 rejections, its walls at ±1.4 m for 5 scans."""
+    flt = RowLinesFilter(RowLinesFilterConfig(max_consecutive_rejections=4))
+    for _ in range(5):
+        flt.update(_lines(), Pose2D())
+    return flt
+
+
+def _left_q_m(flt: RowLinesFilter) -> float:
+    left = flt.average().left
+    assert left is not None
+    return left.q_m
+
+
 def test_scattered_lines_never_restart_a_window() -> None:
     # A row's end: the fit runs across gaps into whatever stands beyond, and its lines
     # scatter; however long that lasts, the wall the robot followed stays.
-    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
-    flt = RowLinesFilter(cfg)
-    for _ in range(5):
-        flt.update(_lines(), Pose2D())
+    flt = _settled()
     for i in range(20):
         q = 2.5 if i % 2 == 0 else 3.2  # 0.7 m apart: never within gate_offset_m 0.3
         assert not flt.update(_lines(q_left=q), Pose2D()).left_accepted, i
-    left = flt.average().left
-    assert left is not None
-    assert left.q_m == pytest.approx(1.4)
+    assert _left_q_m(flt) == pytest.approx(1.4)
 
 
 def test_the_wall_beyond_a_gap_never_restarts_a_window() -> None:
     # Walls at ±1.4 m: a 2.8 m corridor. Through a gap of missing plants the fit finds
     # the wall beyond, 3.3 m out, line after line: parallel and consistent, but
     # farther from the robot than the corridor is wide.
-    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
-    flt = RowLinesFilter(cfg)
-    for _ in range(5):
-        flt.update(_lines(), Pose2D())
+    flt = _settled()
     assert flt.corridor_m == pytest.approx(2.8)
     for i in range(12):
         assert not flt.update(_lines(q_left=3.3), Pose2D()).left_accepted, i
-    left = flt.average().left
-    assert left is not None
-    assert left.q_m == pytest.approx(1.4)
+    assert _left_q_m(flt) == pytest.approx(1.4)
     flt.reset()  # a new row: its corridor is sensed again
     assert flt.corridor_m is None
 
@@ -112,10 +116,7 @@ def test_the_wall_beyond_a_gap_never_restarts_a_window() -> None:
 def test_a_line_across_the_robot_never_restarts_a_window() -> None:
     # 40° off the robot's heading (beyond max_heading_to_robot_rad 0.5 rad): no wall
     # beside the robot runs there, however many such lines come in a row.
-    cfg = RowLinesFilterConfig(max_consecutive_rejections=4)
-    flt = RowLinesFilter(cfg)
-    for _ in range(5):
-        flt.update(_lines(), Pose2D())
+    flt = _settled()
     for i in range(12):
         assert not flt.update(_lines(m=0.84), Pose2D()).left_accepted, i
     assert flt.samples[0] == 5

@@ -131,10 +131,17 @@ class _Wall:
             self._average = RowLine(*average.tolist())
         return self._average
 
+    def _crosses_robot(self, heading_rad: float, pose: Pose2D) -> bool:
+        """True for a line heading more than ``max_heading_to_robot_rad`` off the robot's
+        (lines are undirected: every heading comparison is modulo π): no wall beside it."""
+        return (
+            line_angle_difference_rad(heading_rad, pose.yaw_rad)
+            > self._cfg.max_heading_to_robot_rad
+        )
+
     def is_outlier(self, line: RowLine, pose: Pose2D) -> bool:
-        # lines are undirected: every heading comparison is modulo π
         heading = line_heading_rad(line)
-        if line_angle_difference_rad(heading, pose.yaw_rad) > self._cfg.max_heading_to_robot_rad:
+        if self._crosses_robot(heading, pose):
             return True
         avg = self.average()
         if avg is None or len(self.window) < self._cfg.min_samples_for_gating:
@@ -171,7 +178,7 @@ class _Wall:
         the whole rejected streak agrees with it."""
         cfg = self._cfg
         heading = line_heading_rad(line)
-        if line_angle_difference_rad(heading, pose.yaw_rad) > cfg.max_heading_to_robot_rad:
+        if self._crosses_robot(heading, pose):
             return False
         offset = signed_lateral_offset_m(line, pose)
         if corridor_m is not None and abs(offset) > corridor_m:

@@ -33,6 +33,7 @@ from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Bool, Header, NavSatFix, PoseStamped, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
+from vinenav.navigation.action import NavigationResult
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
@@ -314,7 +315,12 @@ def test_nav2_client_mirrors_the_action(env: Any) -> None:
     # 5.    new activation sends again; ABORTED → F
     assert (_tick(client), len(nav.requests)) == (R, 3)
     nav.handles[-1].status = _Goal.ABORTED
+    nav.handles[-1].result = NavigationResult(204, "no valid path")  # type: ignore[attr-defined]
     assert (_tick(client), bb.get("goal_reached")) == (F, False)
+    # the reason the mission's error names when the main tree fails on this node
+    assert client.failure_detail == "navigation aborted: no valid path (error 204)"
+    bb.set("goals", [])
+    assert (_tick(client), client.failure_detail) == (F, "no goals to navigate to")
 
 
 def test_nav2_client_halt_cancels_the_goal(env: Any) -> None:

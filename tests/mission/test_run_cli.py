@@ -133,7 +133,8 @@ def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(
     assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["failure_reason"] == "error"
-    assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/Boom"
+    # a fallback fails when all its children do: every failed leaf is named
+    assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/A, M/Root/Choose/Boom"
     assert metrics["mission_time_s"] < 1.0  # at once, not at the timeout
 
 

@@ -63,8 +63,8 @@ class ClusteringNodeAction(BtNode):
             t_nav_laser = self._tf.lookup(frame, scan.header.frame_id)
             robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
             frame_pose = self._tf.lookup("map", frame) if self._tf.has_frame("map") else Pose2D()
-        except TfError:
-            return Status.FAILURE
+        except TfError as err:
+            return self.fail_with(f"no transform: {err}")
         if frame_pose != self._frame_pose:
             self._detector.reset()  # a new navigation frame voids the EM warm start
             self._frame_pose = frame_pose

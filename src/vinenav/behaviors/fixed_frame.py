@@ -101,8 +101,8 @@ class FixedFramePubNodeAction(BtNode):
         if bool(self.get_input("update")) or stored is None:
             try:
                 stored = self._tf.lookup(parent, str(self.get_input("child_frame")))
-            except TfError:
-                return Status.FAILURE
+            except TfError as err:
+                return self.fail_with(f"no transform: {err}")
             self.set_output("transform", stored)
         elif bool(self.get_input("follow")):
             turned = self._turned(stored)

@@ -230,13 +230,13 @@ class CustomGoalUpdaterAction(BtNode):
         frame = str(self.get_input("frame_id"))
         lines = self._bus.latest(str(self.get_input("lines_topic")), RowLines)
         if lines is None or not lines.valid or lines.header.frame_id != frame:
-            return Status.FAILURE
+            return self.fail_with(f"no row lines in {frame!r}")
         try:
             robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
             # kept in map: the frame may turn with a bending row (FixedFramePubNodeAction)
             frame_yaw = self._tf.lookup("map", frame).yaw_rad if frame != "map" else 0.0
-        except TfError:
-            return Status.FAILURE
+        except TfError as err:
+            return self.fail_with(f"no transform: {err}")
         inrow = bool(self.get_input("inrow"))
         turn = int(self.get_input("row_ends"))
         if not inrow and turn == self._endrow_turn and self._endrow_goals:
@@ -276,8 +276,8 @@ class CustomGoalUpdaterAction(BtNode):
                 )
             else:
                 poses = self._headland_turn(lines, robot, axes, max(1, turn), first == "left")
-        except GoalComputationError:
-            return Status.FAILURE
+        except GoalComputationError as err:
+            return self.fail_with(f"no goals: {err}")
         header = Header(self._clock.now_s, frame)
         goals = [PoseStamped(header, p) for p in poses]
         if not inrow:

@@ -84,7 +84,7 @@ class Nav2ClientAction(BtNode):
         goals = list(self.get_input("goals"))
         if not goals:
             self.set_output("goal_reached", False)
-            return Status.FAILURE
+            return self.fail_with("no goals to navigate to")
         if self._handle is None or _moved_m(goals, self._sent) > float(
             self.get_input("update_distance_m")
         ):
@@ -95,7 +95,9 @@ class Nav2ClientAction(BtNode):
             return Status.SUCCESS
         self.set_output("goal_reached", False)
         if status in ("ABORTED", "CANCELED"):
-            return Status.FAILURE
+            result = getattr(self._handle, "result", None)
+            why = f": {result.error_msg} (error {result.error_code})" if result else ""
+            return self.fail_with(f"navigation {status.lower()}{why}")
         return Status.RUNNING
 
     def on_halt(self) -> None:

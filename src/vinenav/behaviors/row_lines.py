@@ -152,8 +152,8 @@ class RowLinesNodeAction(BtNode):
     def update(self) -> Status:
         try:
             robot = self._tf.lookup(self._frame, self._robot_frame)
-        except TfError:
-            return Status.FAILURE
+        except TfError as err:
+            return self.fail_with(f"no transform: {err}")
         self._drive()
         if self._needs_end_reset:
             self._end.reset(travel_sign(robot.yaw_rad))

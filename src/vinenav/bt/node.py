@@ -74,6 +74,9 @@ class BtNode(py_trees.behaviour.Behaviour):
 
     # Class-level defaults so that py_trees' ``Behaviour.__init__`` can assign ``status``.
     _status: Status = _INVALID
+    #: Why the last tick's update() returned FAILURE, when the node said (:meth:`fail_with`);
+    #: cleared at every tick. Read by the mission's error message, not by the tree.
+    failure_detail: str | None = None
     _trace_sink: list[tuple[BtNode, Status, Status]] | None = None
 
     def __init__(self, name: str = "") -> None:
@@ -136,6 +139,11 @@ class BtNode(py_trees.behaviour.Behaviour):
         """Append a child (controls and decorators only; checked by the loader)."""
         child.parent = self
         self.children.append(child)
+
+    def fail_with(self, detail: str) -> Status:
+        """FAILURE, with the reason a person reads when the main tree fails on it."""
+        self.failure_detail = detail
+        return Status.FAILURE
 
     def error(self, message: str) -> TreeError:
         """A :class:`TreeError` located at this node (file, line, path)."""
@@ -257,6 +265,7 @@ class BtNode(py_trees.behaviour.Behaviour):
         """py_trees tick of a leaf: initialise on entry, update, stop when finished."""
         if self.status is not _RUNNING:
             self.initialise()
+        self.failure_detail = None
         new_status = self.update()
         if new_status is _RUNNING:
             self.status = new_status

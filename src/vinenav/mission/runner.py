@@ -59,19 +59,23 @@ def trace_json(record: TickRecord) -> str:
 
 
 def failing_node(tree: BtTree) -> str:
-    """Path of the deepest node that turned FAILURE last in the last tick (root if none).
+    """The leaves that turned FAILURE in the last tick, in tick order, each with the
+    reason it gave (:meth:`BtNode.fail_with`); the root's path if none did.
 
-    Read from the tick trace: a failed root halts its children, so their statuses
-    no longer tell which one failed.
+    Read from the tick trace: a failed root halts its children, so their statuses no
+    longer tell which one failed. A fallback fails only when every child did, so all
+    its failed leaves are named (``…/InRow/InRowNav (navigation aborted: …),
+    …/EndRow/IsEndrow``): the last alone would name only the fallback's last resort.
     """
     last = tree.trace[-1] if tree.trace else None
     if last is None or last.tick != tree.tick_count:
         return str(tree.root.name)
     failed = [c.node_path for c in last.changes if c.current is Status.FAILURE]
-    if not failed:
+    leaves = [p for p in failed if not any(q.startswith(p + "/") for q in failed)]
+    if not leaves:
         return str(tree.root.name)
-    deepest = max(path.count("/") for path in failed)
-    return [path for path in failed if path.count("/") == deepest][-1]  # the last to fail
+    details = {n.node_path: n.failure_detail for n in tree.nodes if n.node_path in leaves}
+    return ", ".join(f"{p} ({details[p]})" if details.get(p) else p for p in dict.fromkeys(leaves))
 
 
 @dataclass(frozen=True, slots=True)

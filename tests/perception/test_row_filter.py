@@ -158,6 +158,77 @@ def test_wall_cloud_is_equidistant_on_each_line() -> None:
     assert flt.wall_cloud(11).shape == (0, 3)
 
 
+def _walls(x_min: float, x_max: float) -> RowLines:
+    """Walls at ±1.4 m along x, seen from x_min to x_max."""
+    return RowLines(
+        Header(0.0, "row"), RowLine(0.0, 1.4, x_min, x_max), RowLine(0.0, -1.4, x_min, x_max)
+    )
+
+
+def test_a_gap_beside_the_robot_stays_walled_in_the_cloud() -> None:
+    # Driven beside from x = −2 to 6, then the plants beside the robot (x = 5) are
+    # missing: the fit starts at the first plants ahead, x = 8. The artificial wall
+    # still runs from wall_flank_m (0.5 m) behind the robot, so the planner sees no
+    # way out through the gap.
+    flt = RowLinesFilter()
+    for _ in range(5):
+        flt.update(_walls(-2.0, 6.0), Pose2D(0.0, 0.0, 0.0))
+    robot = Pose2D(5.0, 0.2, 0.0)
+    for _ in range(20):
+        flt.update(_walls(8.0, 14.0), robot)
+    assert flt.wall_cloud(11)[0, 0] == pytest.approx(8.0)  # the lines' own extent
+    cloud = flt.wall_cloud(11, robot)
+    left, right = cloud[:11], cloud[11:]
+    for wall, y in ((left, 1.4), (right, -1.4)):
+        assert wall[0, 0] == pytest.approx(4.5)
+        assert wall[-1, 0] == pytest.approx(14.0)
+        np.testing.assert_allclose(wall[:, 1], y)
+
+
+def test_a_wall_nearer_than_a_quarter_corridor_is_not_drawn_back() -> None:
+    # Corridor 2.8 m: a robot in it is nearer no wall than 0.7 m. A line 0.4 m away
+    # cuts across the corridor (or the robot is about to touch it); drawn back, it
+    # would land on the robot.
+    flt = RowLinesFilter()
+    for _ in range(5):
+        flt.update(_walls(-2.0, 6.0), Pose2D(0.0, 0.0, 0.0))
+    robot = Pose2D(5.0, 1.0, 0.0)  # 0.4 m from the left line, 2.4 m from the right
+    for _ in range(20):
+        flt.update(_walls(8.0, 14.0), robot)
+    cloud = flt.wall_cloud(11, robot)
+    assert cloud[0, 0] == pytest.approx(8.0)  # left: the line's own extent
+    assert cloud[11, 0] == pytest.approx(4.5)  # right: drawn back past the robot
+
+
+def test_driving_towards_minus_x_the_flank_is_on_the_other_end() -> None:
+    flt = RowLinesFilter()
+    for _ in range(5):
+        flt.update(_walls(-6.0, 2.0), Pose2D(0.0, 0.0, math.pi))
+    robot = Pose2D(-5.0, 0.0, math.pi)
+    for _ in range(20):
+        flt.update(_walls(-14.0, -8.0), robot)
+    left = flt.wall_cloud(11, robot)[:11]
+    assert (left[0, 0], left[-1, 0]) == pytest.approx((-14.0, -4.5))
+
+
+def test_walls_ahead_at_row_entry_are_not_drawn_back_to_the_robot() -> None:
+    # Entering the row from the headland: the robot has never stood beside these
+    # walls, so they start where the plants do.
+    flt = RowLinesFilter()
+    robot = Pose2D(-3.0, 0.5, 0.3)
+    for _ in range(5):
+        flt.update(_walls(0.0, 10.0), robot)
+    cloud = flt.wall_cloud(11, robot)
+    assert cloud[0, 0] == pytest.approx(0.0)
+    assert cloud[11, 0] == pytest.approx(0.0)
+    flt.update(_walls(0.0, 10.0), Pose2D(1.0, 0.0, 0.0))  # now beside them
+    flt.reset()  # the next row
+    assert flt.wall_cloud(11, robot).shape == (0, 3)
+    for _ in range(5):
+        flt.update(_walls(0.0, 10.0), robot)
+    assert flt.wall_cloud(11, robot)[0, 0] == pytest.approx(0.0)
+
+
 def _steep(heading_deg: float, offset_m: float, robot: Pose2D) -> RowLine:
     """A line of the given heading passing ``offset_m`` left of the robot."""
     psi = math.radians(heading_deg)

@@ -167,7 +167,7 @@ class RowLinesNodeAction(BtNode):
             RowLines(Header(stamp, self._frame), average.left, average.right),
         )
         n = int(self.get_input("points_per_line"))
-        cloud = self._filter.wall_cloud(n if n > 0 else None)
+        cloud = self._filter.wall_cloud(n if n > 0 else None, robot)
         self._bus.publish(
             str(self.get_input("cloud_topic")), PointCloud2(Header(stamp, self._frame), cloud)
         )

@@ -93,6 +93,12 @@ class RowLinesFilterConfig(ConfigModel):
     wall_cloud_points: int = Field(
         50, ge=2, le=100_000, description="N points per averaged line in the wall cloud (§3.2.2)"
     )
+    wall_flank_m: float = Field(
+        0.5,
+        ge=0.0,
+        le=10.0,
+        description="m, a wall driven beside reaches this far behind the robot, across gaps",
+    )
 
 
 class HeadlandConfig(ConfigModel):

@@ -30,7 +30,12 @@ Distances (eq. 3.3–3.4): d0 is the perpendicular distance from the robot to th
 *left* (+y) line and d1 to the *right* one, so Δy_drift = (d0 − d1)/(d0 + d1) is
 positive — toward +y — when the robot is nearer the right wall, which moves the goal
 back to the row centre. The wall cloud is N equidistant points on each averaged line
-between its x_min and x_max (z = 0), the costmaps' artificial obstacle.
+between its x_min and x_max (z = 0), the costmaps' artificial obstacle. A wall the
+robot has driven beside in this row also reaches ``wall_flank_m`` behind the robot:
+through a gap of missing plants the lines start at the first plants ahead, and a
+cloud from there would leave the gap beside the robot open to the planner, which
+takes the low-cost way out through it (docs/decisions.md, "The artificial wall
+flanks the robot").
 """
 
 from __future__ import annotations
@@ -114,6 +119,11 @@ def _moved(
     return (m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m))
 
 
+def _foot_x_m(line: RowLine, pose: Pose2D) -> float:
+    """x of the foot of the perpendicular from the robot to the line y = m·x + q."""
+    return (pose.x_m + line.m * (pose.y_m - line.q_m)) / (1.0 + line.m * line.m)
+
+
 class _Wall:
     """The window of one wall."""
 
@@ -123,6 +133,8 @@ class _Wall:
         self.rejections = 0
         self._streak: deque[RowLine] = deque(maxlen=cfg.max_consecutive_rejections)
         self._average: RowLine | None = None
+        #: The robot has stood beside this wall in this row (a line reached back to it).
+        self.flanked = False
 
     def average(self) -> RowLine | None:
         if self._average is None and self.window:
@@ -170,6 +182,11 @@ class _Wall:
         self._streak.clear()
         self.window.append((line.m, line.q_m, line.x_min_m, line.x_max_m))
         self._average = None
+        if not self.flanked:
+            foot = _foot_x_m(line, pose)
+            self.flanked = (
+                line.x_min_m <= foot if math.cos(pose.yaw_rad) >= 0.0 else line.x_max_m >= foot
+            )
         return True, restarted
 
     def _restarts(self, line: RowLine, pose: Pose2D, corridor_m: float | None) -> bool:
@@ -206,6 +223,26 @@ class _Wall:
         self.rejections = 0
         self._streak.clear()
         self._average = None
+        self.flanked = False
+
+    def extent_m(
+        self, line: RowLine, pose: Pose2D | None, flank_m: float, corridor_m: float | None
+    ) -> tuple[float, float]:
+        """(x_min, x_max) of the wall cloud along ``line``: the line's own, reaching
+        ``flank_m`` behind the robot once it has stood beside this wall, if the line
+        stands at least a quarter of the sensed corridor from the robot (a robot in its
+        corridor is nearer no wall than that; a closer line cuts across the corridor,
+        and drawn back it would land on the robot)."""
+        x0, x1 = line.x_min_m, line.x_max_m
+        if pose is None or not self.flanked or corridor_m is None:
+            return x0, x1
+        if abs(signed_lateral_offset_m(line, pose)) < 0.25 * corridor_m:
+            return x0, x1
+        foot = _foot_x_m(line, pose)
+        back = flank_m / math.sqrt(1.0 + line.m * line.m)  # along the line, in x
+        if math.cos(pose.yaw_rad) >= 0.0:
+            return (min(x0, foot - back), x1) if foot <= x1 else (x0, x1)
+        return (x0, max(x1, foot + back)) if foot >= x0 else (x0, x1)
 
 
 class RowLinesFilter:
@@ -287,16 +324,22 @@ class RowLinesFilter:
             perpendicular_distance_m(right, pose_in_nav.x_m, pose_in_nav.y_m),
         )
 
-    def wall_cloud(self, n_points: int | None = None) -> FloatArray:
-        """(k·n, 3) points: n equidistant points along each available averaged line (§3.2.2)."""
+    def wall_cloud(
+        self, n_points: int | None = None, robot_pose: Pose2D | None = None
+    ) -> FloatArray:
+        """(k·n, 3) points: n equidistant points along each available averaged line
+        (§3.2.2); with ``robot_pose`` (navigation frame) a wall the robot has stood
+        beside in this row, once the row's corridor is sensed, reaches
+        ``wall_flank_m`` behind it."""
         n = self.config.wall_cloud_points if n_points is None else n_points
-        lines = [ln for ln in (self._left.average(), self._right.average()) if ln is not None]
-        if n <= 0 or not lines:
+        walls = [(w, ln) for w in (self._left, self._right) if (ln := w.average()) is not None]
+        if n <= 0 or not walls:
             return np.zeros((0, 3))
         t = _unit_steps(n)
-        out = np.zeros((n * len(lines), 3))
-        for k, ln in enumerate(lines):  # at most two lines, vectorised along each
-            x = ln.x_min_m + t * (ln.x_max_m - ln.x_min_m)
+        out = np.zeros((n * len(walls), 3))
+        for k, (wall, ln) in enumerate(walls):  # at most two lines, vectorised along each
+            x0, x1 = wall.extent_m(ln, robot_pose, self.config.wall_flank_m, self._corridor_m)
+            x = x0 + t * (x1 - x0)
             out[k * n : (k + 1) * n, 0] = x
             out[k * n : (k + 1) * n, 1] = ln.m * x + ln.q_m
         return out

@@ -133,9 +133,25 @@ def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(
     assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["failure_reason"] == "error"
-    # a fallback fails when all its children do: every failed leaf is named
-    assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/A, M/Root/Choose/Boom"
+    assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/Boom"
     assert metrics["mission_time_s"] < 1.0  # at once, not at the timeout
+
+
+def test_a_main_tree_error_gives_the_reason_of_the_leaf_that_said_why(tmp_path: Path) -> None:
+    # A fallback fails when every child did; the condition that failed as planned is
+    # noise, the goal updater that had no row lines to work from is the reason.
+    tree = tmp_path / "fails.xml"
+    tree.write_text(
+        '<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
+        '<Fallback name="Choose"><AlwaysFailure name="A"/>'
+        '<CustomGoalUpdaterAction name="Goal" inrow="true" frame_id="row" goals="{goals}"/>'
+        "</Fallback></BehaviorTree></root>",
+        encoding="utf-8",
+    )
+    out = tmp_path / "run"
+    assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["error"] == "main tree returned FAILURE at M/Choose/Goal (no row lines in 'row')"
 
 
 def test_a_reader_that_leaves_the_pipe_is_no_traceback() -> None:

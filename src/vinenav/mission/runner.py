@@ -59,23 +59,28 @@ def trace_json(record: TickRecord) -> str:
 
 
 def failing_node(tree: BtTree) -> str:
-    """The leaves that turned FAILURE in the last tick, in tick order, each with the
-    reason it gave (:meth:`BtNode.fail_with`); the root's path if none did.
+    """Where the main tree failed in the last tick: the leaves that turned FAILURE and
+    gave a reason (:meth:`BtNode.fail_with`), in tick order, each with it; without
+    one, the deepest leaf that failed last; the root's path if none did.
 
     Read from the tick trace: a failed root halts its children, so their statuses no
-    longer tell which one failed. A fallback fails only when every child did, so all
-    its failed leaves are named (``…/InRow/InRowNav (navigation aborted: …),
-    …/EndRow/IsEndrow``): the last alone would name only the fallback's last resort.
+    longer tell which one failed. A fallback fails only when every child did, and most
+    of its children are conditions that fail as part of the tree's plan (``IsInrow``
+    in end-row mode): the leaves that say why are the ones a person needs
+    (``…/EndRowNav (navigation aborted: goal is outside the costmap (error 304))``).
     """
     last = tree.trace[-1] if tree.trace else None
     if last is None or last.tick != tree.tick_count:
         return str(tree.root.name)
     failed = [c.node_path for c in last.changes if c.current is Status.FAILURE]
-    leaves = [p for p in failed if not any(q.startswith(p + "/") for q in failed)]
-    if not leaves:
+    if not failed:
         return str(tree.root.name)
-    details = {n.node_path: n.failure_detail for n in tree.nodes if n.node_path in leaves}
-    return ", ".join(f"{p} ({details[p]})" if details.get(p) else p for p in dict.fromkeys(leaves))
+    details = {n.node_path: n.failure_detail for n in tree.nodes if n.node_path in failed}
+    said = [f"{p} ({details[p]})" for p in dict.fromkeys(failed) if details.get(p)]
+    if said:
+        return ", ".join(said)
+    deepest = max(path.count("/") for path in failed)
+    return [path for path in failed if path.count("/") == deepest][-1]  # the last to fail
 
 
 @dataclass(frozen=True, slots=True)

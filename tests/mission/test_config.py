@@ -67,6 +67,12 @@ def test_planner_grid_resolution_rule() -> None:
     assert coarse["resolution_m"] == 0.1
     wider = global_window(world, "lidar", MissionConfig(global_margin_m=10.0))
     assert wider["width_m"] == fine["width_m"] + 14.0
+    # odometry drifts: that grid recentres within global_margin_m of its edge (never
+    # for a right estimate: the field and its headland stand that far inside);
+    # GNSS-fused `map` does not drift: a static grid
+    assert fine["recentre_within_m"] == MissionConfig().global_margin_m
+    assert global_window(world, "hybrid", MissionConfig())["recentre_within_m"] > 0.0
+    assert global_window(world, "gnss", MissionConfig())["recentre_within_m"] == 0.0
 
 
 def test_spec_timeout_overrides_the_rule() -> None:

@@ -121,3 +121,35 @@ def test_global_costmap_follows_a_sequence_of_wall_clouds() -> None:
         expected_lethal[iy[inside], ix[inside]] = True
         np.testing.assert_array_equal(layered.lethal, expected_lethal)
         np.testing.assert_array_equal(cm.costs, _expected(layered))
+
+
+def test_a_fixed_grid_recentres_on_a_robot_near_its_edge() -> None:
+    # 20 m × 20 m around the origin, recentring within 3 m of an edge: a wall at
+    # x = 9 m and a wall at x = −9 m; the robot drifts to x = 8.5 m.
+    cfg = CostmapConfig(
+        global_frame="map",
+        rolling_window=False,
+        width_m=20,
+        height_m=20,
+        origin_x_m=-10,
+        origin_y_m=-10,
+        recentre_within_m=3.0,
+    )
+    layered = LayeredCostmap(cfg)
+    walls = np.array([[9.0, y] for y in np.arange(-2.0, 2.0, 0.1)])
+    far = np.array([[-9.0, y] for y in np.arange(-2.0, 2.0, 0.1)])
+    layered.update_cloud(np.concatenate([walls, far]))
+    layered.update_costs()
+    assert not layered.recentre_near_edge(6.5, 0.0)  # 3.5 m from the edge: stays
+    assert layered.costmap.origin_x_m == -10.0
+    assert layered.recentre_near_edge(8.5, 0.0)
+    cm = layered.costmap
+    assert (cm.origin_x_m, cm.origin_y_m) == (-1.5, -10.0)  # centred on the robot
+    assert cm.cost_at_point(9.0, 0.0) == 254  # the wall ahead is still there
+    assert cm.cost_at_point(12.0, 0.0) < 254  # new ground beyond the old edge: free
+    _ix, _iy, inside = cm.world_to_map(far)
+    assert not inside.any()  # the wall 17.5 m behind is off the grid
+    np.testing.assert_array_equal(cm.costs, _expected(layered))
+    # a grid without recentre_within_m never moves (a static map)
+    static = LayeredCostmap(cfg.model_copy(update={"recentre_within_m": 0.0}))
+    assert not static.recentre_near_edge(9.9, 0.0)

@@ -82,6 +82,12 @@ def global_window(world: World, algorithm: str, config: MissionConfig) -> dict[s
     ``map`` is the odometry frame (the start at its origin, turned by the row
     heading the stack does not know). Grids wider than ``fine_grid_max_side_m`` use
     ``coarse_resolution_m`` cells to keep the planner's costmap updates cheap.
+
+    That odometry frame drifts (no GNSS in it: 192 m after 700 m of a ``hard``
+    trial), so there the grid recentres on the robot when its estimate comes within
+    ``global_margin_m`` of an edge: a robot whose estimate is right stays within the
+    field and its headland, that far from every edge, and never moves the grid
+    (docs/decisions.md, "A planner grid that follows a drifting frame").
     """
     plan = waypoints_enu(mission_waypoints(world, len(world.rows)), world.origin)
     start = plan[0]
@@ -89,12 +95,14 @@ def global_window(world: World, algorithm: str, config: MissionConfig) -> dict[s
     reach = float(np.max(np.hypot(plan[:, 0] - start[0], plan[:, 1] - start[1])))
     half = math.ceil(reach + world.config.vineyard.headland_m + config.global_margin_m)
     fine = 2 * half <= config.fine_grid_max_side_m
+    drifts = NAV_FRAME[algorithm] != "map"
     return {
         "width_m": 2.0 * half,
         "height_m": 2.0 * half,
         "origin_x_m": centre[0] - half,
         "origin_y_m": centre[1] - half,
         "resolution_m": config.fine_resolution_m if fine else config.coarse_resolution_m,
+        "recentre_within_m": config.global_margin_m if drifts else 0.0,
     }
 
 

@@ -106,6 +106,13 @@ class CostmapConfig(ConfigModel):
 
     global_frame: str = Field("odom", description="frame of the grid (Nav2 local: odom)")
     rolling_window: bool = Field(True, description="the grid follows the robot (local costmap)")
+    recentre_within_m: float = Field(
+        0.0,
+        ge=0.0,
+        le=1000.0,
+        description="m, a fixed grid recentres on the robot when it comes this near an edge "
+        "(0 = never: a static map)",
+    )
     width_m: float = Field(6.0, gt=0.0, le=2000.0, description="m, grid size along x")
     height_m: float = Field(6.0, gt=0.0, le=2000.0, description="m, grid size along y")
     resolution_m: float = Field(0.05, gt=0.0, le=1.0, description="m per cell (Nav2 0.05)")

@@ -124,6 +124,35 @@ class LayeredCostmap:
         self._obstacles = shift_grid(self._obstacles, dx, dy)
         self._refresh_lethal()
 
+    def recentre_near_edge(self, x_m: float, y_m: float) -> bool:
+        """Fixed grid with ``recentre_within_m``: when (x, y) is that near an edge, move
+        the grid (whole cells) to centre it there, keeping the marks still inside, and
+        re-cost it whole. True when it moved.
+
+        For a frame that drifts (odometry without GNSS: position agnostic's ``map``)
+        the robot's estimate can wander off a grid sized for the field (192 m after
+        700 m of a ``hard`` trial), and every goal beyond the edge fails (Nav2
+        ``GOAL_OUTSIDE_MAP``); the grid moves with it, rarely, instead of rolling at
+        every update."""
+        within = self.config.recentre_within_m
+        if self.config.rolling_window or within <= 0.0:
+            return False
+        cm = self.costmap
+        x1 = cm.origin_x_m + cm.size_x * cm.resolution_m
+        y1 = cm.origin_y_m + cm.size_y * cm.resolution_m
+        margin = min(x_m - cm.origin_x_m, x1 - x_m, y_m - cm.origin_y_m, y1 - y_m)
+        if margin > within:
+            return False
+        self._flush_cloud()
+        old_x, old_y = cm.origin_x_m, cm.origin_y_m
+        self.update_origin(x_m, y_m)  # shifts the scan marks, refreshes lethal
+        if (cm.origin_x_m, cm.origin_y_m) == (old_x, old_y):
+            return False
+        self._rasterise_cloud()
+        self._dirty = [np.arange(cm.costs.size, dtype=np.intp)]
+        self.update_costs()
+        return True
+
     def update_scan(self, scan: LaserScan, T_frame_laser: Pose2D) -> None:
         """Clear free space along the beams, then mark the returns (ObstacleLayer)."""
         layer = self.config.obstacle_layer

@@ -118,39 +118,41 @@ def test_layout_seed_changes_the_plants_not_the_parameters(tmp_path: Path) -> No
     )
 
 
-def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def _run_tree(tmp_path: Path, body: str) -> dict[str, object]:
+    """Run one row with the main tree ``M`` whose body is ``body``; its metrics."""
     tree = tmp_path / "fails.xml"
     tree.write_text(
-        '<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
-        '<Sequence name="Root"><AlwaysSuccess name="Ok"/>'
-        '<Fallback name="Choose"><AlwaysFailure name="A"/><AlwaysFailure name="Boom"/></Fallback>'
-        "</Sequence></BehaviorTree></root>",
+        f'<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">{body}'
+        "</BehaviorTree></root>",
         encoding="utf-8",
     )
     out = tmp_path / "run"
     assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
-    metrics = json.loads((out / "metrics.json").read_text())
+    metrics: dict[str, object] = json.loads((out / "metrics.json").read_text())
+    return metrics
+
+
+def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(tmp_path: Path) -> None:
+    metrics = _run_tree(
+        tmp_path,
+        '<Sequence name="Root"><AlwaysSuccess name="Ok"/>'
+        '<Fallback name="Choose"><AlwaysFailure name="A"/><AlwaysFailure name="Boom"/></Fallback>'
+        "</Sequence>",
+    )
     assert metrics["failure_reason"] == "error"
     assert metrics["error"] == "main tree returned FAILURE at M/Root/Choose/Boom"
-    assert metrics["mission_time_s"] < 1.0  # at once, not at the timeout
+    assert float(str(metrics["mission_time_s"])) < 1.0  # at once, not at the timeout
 
 
 def test_a_main_tree_error_gives_the_reason_of_the_leaf_that_said_why(tmp_path: Path) -> None:
     # A fallback fails when every child did; the condition that failed as planned is
     # noise, the goal updater that had no row lines to work from is the reason.
-    tree = tmp_path / "fails.xml"
-    tree.write_text(
-        '<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
+    metrics = _run_tree(
+        tmp_path,
         '<Fallback name="Choose"><AlwaysFailure name="A"/>'
         '<CustomGoalUpdaterAction name="Goal" inrow="true" frame_id="row" goals="{goals}"/>'
-        "</Fallback></BehaviorTree></root>",
-        encoding="utf-8",
+        "</Fallback>",
     )
-    out = tmp_path / "run"
-    assert main(["run", "--rows", "1", "--tree", str(tree), "--out", str(out)]) == 1
-    metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["error"] == "main tree returned FAILURE at M/Choose/Goal (no row lines in 'row')"
 
 

@@ -150,7 +150,9 @@ def test_recorded_mission_bag_gives_the_run_metrics(
 def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Path) -> None:
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "vinenav.cli.main", "campaign", "--scenarios", "standard"]
-    cmd += ["--runs", "3", "--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
+    # 16 runs: enough that a loaded machine (the suite's other worker) cannot starve
+    # this process until every run is done, which would leave nothing to interrupt
+    cmd += ["--runs", "8", "--world", str(tiny_world), "--jobs", "2", "--out", str(out)]
     proc = subprocess.Popen(
         cmd,
         cwd=ROOT,
@@ -171,8 +173,8 @@ def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Pa
     done = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
     for path in done:
         json.loads(path.read_text())
-    assert len(done) < 6
+    assert len(done) < 16
     assert main(cmd[3:]) == 0
-    assert len(list(out.rglob("metrics.json"))) == 6
+    assert len(list(out.rglob("metrics.json"))) == 16
     for path, mtime in done.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"

@@ -160,6 +160,9 @@ def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Pa
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        # a terminal's shell starts the command with SIGINT at its default; a process
+        # of the test harness may have it ignored, which the child would inherit
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120.0
     while not list(out.rglob("metrics.json")):
@@ -168,7 +171,7 @@ def test_ctrl_c_stops_a_parallel_campaign_cleanly(tmp_path: Path, tiny_world: Pa
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
     _stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, (proc.returncode, signal.getsignal(signal.SIGINT), stderr[-300:])
     assert "run the same command again to resume" in stderr
     done = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
     for path in done:

@@ -122,6 +122,56 @@ def test_a_line_across_the_robot_never_restarts_a_window() -> None:
     assert flt.samples[0] == 5
 
 
+def _left_at(heading_rad: float, q_m: float = 1.4) -> RowLines:
+    """The right wall as settled, the left one at ``heading_rad`` through (0, q_m)."""
+    return RowLines(
+        Header(0.0, "local"),
+        RowLine(math.tan(heading_rad), q_m, -2.0, 6.0),
+        RowLine(0.0, -1.4, -2.0, 6.0),
+    )
+
+
+def test_a_streak_that_spreads_over_more_than_a_gate_never_restarts() -> None:
+    # A row's end before a block beyond: the fit swings between the wall's last plants
+    # and the block's, 13°–23° off the wall. Each line lies within a gate (0.15 rad)
+    # of the newest, but the streak spans 0.18 rad: its lines would not gate each
+    # other, so no wall stands there.
+    flt = _settled()
+    for i in range(12):
+        heading = 0.22 if i % 2 == 0 else 0.40
+        assert not flt.update(_left_at(heading), Pose2D()).left_accepted, i
+    assert not flt.update(_left_at(0.31), Pose2D()).left_accepted
+    left = flt.average().left
+    assert left is not None
+    assert left.m == pytest.approx(0.0)
+
+
+def test_a_streak_within_one_gate_restarts() -> None:
+    # The wall 0.45 m farther out than the window holds (a window gone stale), read
+    # within ±0.1 m and ±0.05 rad.
+    flt = _settled()
+    outcomes = [
+        flt.update(_left_at(0.05 * (-1) ** i, 1.85 + 0.1 * (-1) ** i), Pose2D()) for i in range(4)
+    ]
+    assert [u.left_accepted for u in outcomes] == [False, False, False, True]
+    assert outcomes[-1].left_restarted
+
+
+def test_a_restarted_window_gates_from_its_first_sample() -> None:
+    # A fresh window (a row's entry) takes min_samples_for_gating lines ungated; a
+    # restarted one already has a consistent streak behind it, so the next line
+    # 0.4 m off it is rejected rather than averaged in (lines creeping away).
+    flt = _settled()
+    for _ in range(4):
+        update = flt.update(_left_at(0.0, 1.85), Pose2D())
+    assert update.left_restarted
+    assert not flt.update(_left_at(0.0, 2.25), Pose2D()).left_accepted
+    assert flt.update(_left_at(0.0, 1.9), Pose2D()).left_accepted
+    fresh = RowLinesFilter(RowLinesFilterConfig(max_consecutive_rejections=4))
+    fresh.update(_left_at(0.0, 1.85), Pose2D())
+    assert fresh.update(_left_at(0.0, 2.25), Pose2D()).left_accepted  # no gate yet
+
+
 @pytest.mark.parametrize(
     ("y_robot", "d0", "d1"), [(0.0, 1.4, 1.4), (1.0, 0.4, 2.4), (-0.5, 1.9, 0.9)]
 )

@@ -16,10 +16,12 @@ are compared as undirected lines (modulo π) and distances in the robot's own ax
 so the gates hold at any heading of the robot in the frame. After ``max_consecutive_rejections``
 rejections in a row the window is deemed stale: it is cleared and the new line starts it,
 but only on evidence that a wall stands there: the new line passes the robot-heading
-test, every line of the rejected streak lies within both gates of it, and it is no
-farther from the robot than the widest corridor both gated, parallel walls have shown
-in this row (the wall beyond a gap of missing plants stands a corridor and a canopy
-farther out). A window
+test, the rejected streak's lines lie within both gates of each other (the spread of
+their headings and of their offsets), and it is no farther from the robot than the
+widest corridor both gated, parallel walls have shown in this row (the wall beyond a
+gap of missing plants stands a corridor and a canopy farther out). A restarted window
+gates from its first sample: the streak behind it was consistent, and lines that
+creep away from it must not enter ungated. A window
 that went stale (a bad scan that reset it, a frame that moved) is followed by the
 same wall, line after line; at a row's end the fit runs across gaps and headland into
 whatever stands beyond, and its lines scatter (−4° … −42° in ten ticks at a sweep
@@ -119,6 +121,11 @@ def _moved(
     return (m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m))
 
 
+def _signed_line_angle_rad(a_rad: float, b_rad: float) -> float:
+    """Signed angle (rad, in [−π/2, π/2)) from undirected line b to undirected line a."""
+    return (a_rad - b_rad + math.pi / 2.0) % math.pi - math.pi / 2.0
+
+
 def _foot_x_m(line: RowLine, pose: Pose2D) -> float:
     """x of the foot of the perpendicular from the robot to the line y = m·x + q."""
     return (pose.x_m + line.m * (pose.y_m - line.q_m)) / (1.0 + line.m * line.m)
@@ -135,6 +142,8 @@ class _Wall:
         self._average: RowLine | None = None
         #: The robot has stood beside this wall in this row (a line reached back to it).
         self.flanked = False
+        #: The window restarted on a consistent streak: it gates from its first sample.
+        self._restarted = False
 
     def average(self) -> RowLine | None:
         if self._average is None and self.window:
@@ -156,7 +165,9 @@ class _Wall:
         if self._crosses_robot(heading, pose):
             return True
         avg = self.average()
-        if avg is None or len(self.window) < self._cfg.min_samples_for_gating:
+        if avg is None or (
+            len(self.window) < self._cfg.min_samples_for_gating and not self._restarted
+        ):
             return False
         heading_diff = line_angle_difference_rad(heading, line_heading_rad(avg))
         offset_diff = abs(signed_lateral_offset_m(line, pose) - signed_lateral_offset_m(avg, pose))
@@ -178,6 +189,7 @@ class _Wall:
                 return False, False
             self.window.clear()
             restarted = True
+            self._restarted = True
         self.rejections = 0
         self._streak.clear()
         self.window.append((line.m, line.q_m, line.x_min_m, line.x_max_m))
@@ -200,10 +212,14 @@ class _Wall:
         offset = signed_lateral_offset_m(line, pose)
         if corridor_m is not None and abs(offset) > corridor_m:
             return False
-        return all(
-            line_angle_difference_rad(line_heading_rad(old), heading) <= cfg.gate_slope_rad
-            and abs(signed_lateral_offset_m(old, pose) - offset) <= cfg.gate_offset_m
-            for old in self._streak
+        # Every pair of the streak's lines would pass the gates against each other: the
+        # spread of their headings (about the new line's, modulo π) and of their
+        # offsets stays within one gate, not one gate either side of the newest line.
+        turns = [_signed_line_angle_rad(line_heading_rad(old), heading) for old in self._streak]
+        offsets = [signed_lateral_offset_m(old, pose) - offset for old in self._streak]
+        return (
+            max(turns) - min(turns) <= cfg.gate_slope_rad
+            and max(offsets) - min(offsets) <= cfg.gate_offset_m
         )
 
     def reframe(self, new_in_old: Pose2D) -> None:
@@ -224,6 +240,7 @@ class _Wall:
         self._streak.clear()
         self._average = None
         self.flanked = False
+        self._restarted = False
 
     def extent_m(
         self, line: RowLine, pose: Pose2D | None, flank_m: float, corridor_m: float | None

@@ -142,25 +142,3 @@ def test_a_short_headland_before_an_aligned_block_needs_the_near_end_length() ->
     assert math.isinf(headland_view(x, y, axes, CFG, reach_m=REACH_M).end_m)
     near = headland_view(x, y, axes, CFG, reach_m=REACH_M, min_free_m=CFG.near_end_min_m)
     assert near.end_m == pytest.approx(0.5)
-
-
-@pytest.mark.parametrize(
-    ("headland_m", "free_m"), [(None, 1.25), (2.5, 1.25), (2.9, 1.65), (3.9, 2.0), (8.0, 2.0)]
-)
-def test_the_near_end_length_follows_the_plans_headland(
-    headland_m: float | None, free_m: float
-) -> None:
-    assert CFG.near_end_free_m(headland_m) == pytest.approx(free_m)
-
-
-def test_a_gap_before_the_last_plants_is_no_headland_before_a_deep_one() -> None:
-    # 1.5 m without plants in all four walls 0.2 m ahead, then the row's last 1.5 m of
-    # plants, then a 3.9 m headland (as in the `hard` profile's world 0): the gap
-    # passes the shortest headland's near-end length but not the plan's.
-    s, v = _walls(3.2, gap=(0.2, 1.7), gap_walls=WALLS_M)
-    x, y = _in_robot(s, v, 0.0)
-    axes = WallAxes(0.0, 1.4, 1.4)
-    shortest = headland_view(x, y, axes, CFG, reach_m=REACH_M, min_free_m=CFG.near_end_min_m)
-    assert shortest.end_m < 0.6
-    deep = headland_view(x, y, axes, CFG, reach_m=REACH_M, min_free_m=CFG.near_end_free_m(3.9))
-    assert math.isinf(deep.end_m)

@@ -146,8 +146,7 @@ class CustomGoalUpdaterAction(BtNode):
         The nearer of the row lines' far end and, when it sees the end within
         ``reach_m``, the headland test of :mod:`vinenav.perception.headland` on the
         latest scan (free ground on both sides, across two walls each, over
-        :meth:`~vinenav.perception.config.HeadlandConfig.near_end_free_m` of the
-        plan's headland). The lines alone run on across a short headland into an
+        ``near_end_min_m``). The lines alone run on across a short headland into an
         aligned neighbouring block's walls, which would start the turn up to
         ``reach_m`` too late; the test alone reads the end to its 0.25 m bins. Lines
         steeper than 45° in the frame (y = m·x + q, |m| > 1: the far end of a long bent
@@ -163,7 +162,7 @@ class CustomGoalUpdaterAction(BtNode):
             robot,
             hl,
             reach_m=reach_m,
-            min_free_m=hl.near_end_free_m(self._turns.headland_m if self._turns else None),
+            min_free_m=hl.near_end_min_m,
         )
         if view is None or not math.isfinite(view.end_m):
             return from_lines

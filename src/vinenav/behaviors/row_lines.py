@@ -22,10 +22,7 @@ k), measured as the path driven in ``map`` since ``row_ends`` last changed (odom
 heading drifts and bends the chord; the wheels' distance holds) — a shorter free
 stretch is a headland: a 2.5 m
 headland before an aligned block leaves 2.0 m of free ground, which two missing
-plants in a row also leave, so only there is the shorter test trusted, and only as
-much shorter as the plan's headland (the :class:`TurnPlan`'s) leaves
-(:meth:`HeadlandConfig.near_end_free_m`): before a 3.9 m headland a 1.4 m gap in the
-walls 2.6 m before the row's end is no headland.
+plants in a row also leave, so only there is the shorter test trusted.
 """
 
 from __future__ import annotations
@@ -34,7 +31,6 @@ import math
 from typing import ClassVar
 
 from vinenav.behaviors.goals import travel_sign
-from vinenav.behaviors.turns import TurnPlan
 from vinenav.behaviors.waypoints import WaypointList, row_chords_m
 from vinenav.bt.context import BtContext
 from vinenav.bt.errors import PortError
@@ -117,8 +113,6 @@ class RowLinesNodeAction(BtNode):
         self._good: RowLines | None = None
         plan = context.get(WaypointList)
         self._chords_m = row_chords_m(plan) if plan is not None else []
-        turns = context.get(TurnPlan)
-        self._headland_m = turns.headland_m if turns is not None else None
         self._frame = str(self.get_input("frame_id"))
         self._robot_frame = str(self.get_input("robot_frame"))
         self._gap_s = float(self.get_input("reset_after_gap_s"))
@@ -199,9 +193,7 @@ class RowLinesNodeAction(BtNode):
             return None
         cfg = self._end.config
         hl = cfg.headland_test
-        free_m = (
-            hl.near_end_free_m(self._headland_m) if self._near_planned_end() else hl.headland_min_m
-        )
+        free_m = hl.near_end_min_m if self._near_planned_end() else hl.headland_min_m
         return latest_headland_view(
             self._bus,
             self._tf,

@@ -118,14 +118,6 @@ class HeadlandConfig(ConfigModel):
         description="m, the free ground that is a headland near the plan's row end (a "
         "2.5 m headland before an aligned block leaves 2.0 m between canopies)",
     )
-    near_end_less_m: float = Field(
-        1.25,
-        ge=0.0,
-        le=50.0,
-        description="m, with the plan's headland known, the free ground near the end is "
-        "that headland less this (its canopies' overhang, the bins' cut and a margin: "
-        "near_end_min_m at the shortest, 2.5 m), within near_end_min_m … headland_min_m",
-    )
     near_end_window_m: float = Field(
         3.0,
         ge=0.0,
@@ -148,15 +140,6 @@ class HeadlandConfig(ConfigModel):
     scans: int = Field(
         3, ge=1, le=1000, description="consecutive scans the headland must be seen in"
     )
-
-    def near_end_free_m(self, headland_m: float | None) -> float:
-        """Free ground (m) that is a headland near the plan's row end: ``near_end_min_m``
-        for the shortest headland (or none known); a deeper headland of the user's field
-        leaves more between the canopies, and a gap of missing plants in the walls must
-        not pass for it (``headland_m`` − ``near_end_less_m``, at most ``headland_min_m``)."""
-        if headland_m is None:
-            return self.near_end_min_m
-        return min(self.headland_min_m, max(self.near_end_min_m, headland_m - self.near_end_less_m))
 
 
 class EndOfRowConfig(ConfigModel):

@@ -10,7 +10,11 @@ import pytest
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import RowLine
 from vinenav.perception import assign_sides, fit_line, perpendicular_distance_m
-from vinenav.perception.line_fit import line_angle_difference_rad, signed_lateral_offset_m
+from vinenav.perception.line_fit import (
+    line_angle_difference_rad,
+    signed_lateral_offset_m,
+    signed_line_angle_rad,
+)
 
 
 @pytest.mark.parametrize(("m", "q"), [(0.0, 1.4), (0.2, -1.4), (-1.5, 3.0), (0.01, 0.0)])
@@ -111,3 +115,22 @@ def test_left_is_the_robots_left_at_any_heading(heading_deg: float, tilt_deg: fl
     c = math.cos(tilt)  # distance to a line through the probe point, tilted by `tilt`
     assert signed_lateral_offset_m(walls["left"], robot) == pytest.approx(1.2 * c)
     assert signed_lateral_offset_m(walls["right"], robot) == pytest.approx(-1.6 * c)
+
+
+@pytest.mark.parametrize(
+    ("a_deg", "b_deg", "signed_deg"),
+    [
+        (10.0, 0.0, 10.0),
+        (0.0, 10.0, -10.0),
+        (175.0, -5.0, 0.0),
+        (-85.0, 85.0, 10.0),
+        (95.0, 0.0, -85.0),
+    ],
+)
+def test_signed_line_angle_wraps_undirected_lines(
+    a_deg: float, b_deg: float, signed_deg: float
+) -> None:
+    a, b = math.radians(a_deg), math.radians(b_deg)
+    got = signed_line_angle_rad(a, b)
+    assert got == pytest.approx(math.radians(signed_deg), abs=1e-12)
+    assert abs(got) == pytest.approx(line_angle_difference_rad(a, b), abs=1e-12)

@@ -124,6 +124,11 @@ class LayeredCostmap:
         self._obstacles = shift_grid(self._obstacles, dx, dy)
         self._refresh_lethal()
 
+    @property
+    def recentres(self) -> bool:
+        """True for a fixed grid that recentres near its edge (``recentre_within_m``)."""
+        return not self.config.rolling_window and self.config.recentre_within_m > 0.0
+
     def recentre_near_edge(self, x_m: float, y_m: float) -> bool:
         """Fixed grid with ``recentre_within_m``: when (x, y) is that near an edge, move
         the grid (whole cells) to centre it there, keeping the marks still inside, and
@@ -134,9 +139,9 @@ class LayeredCostmap:
         700 m of a ``hard`` trial), and every goal beyond the edge fails (Nav2
         ``GOAL_OUTSIDE_MAP``); the grid moves with it, rarely, instead of rolling at
         every update."""
-        within = self.config.recentre_within_m
-        if self.config.rolling_window or within <= 0.0:
+        if not self.recentres:
             return False
+        within = self.config.recentre_within_m
         cm = self.costmap
         x1 = cm.origin_x_m + cm.size_x * cm.resolution_m
         y1 = cm.origin_y_m + cm.size_y * cm.resolution_m

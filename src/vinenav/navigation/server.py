@@ -138,9 +138,10 @@ class Navigator:
         period = 1.0 / core.global_costmap.config.update_frequency_hz
         if now_s - self._last_global_update_s >= period - 1e-9:
             self._last_global_update_s = now_s
-            robot_global = core.robot_pose(core.global_costmap.frame)
-            if robot_global is not None:
-                core.global_costmap.recentre_near_edge(robot_global.x_m, robot_global.y_m)
+            if core.global_costmap.recentres:  # a TF lookup only for a drifting frame
+                robot_global = core.robot_pose(core.global_costmap.frame)
+                if robot_global is not None:
+                    core.global_costmap.recentre_near_edge(robot_global.x_m, robot_global.y_m)
             if self._latest_scan is not None:
                 self._fold_scan(core.global_costmap, self._latest_scan)
             core.global_costmap.update_costs()

@@ -35,6 +35,12 @@ def line_angle_difference_rad(a_rad: float, b_rad: float) -> float:
     return min(d, math.pi - d)
 
 
+def signed_line_angle_rad(a_rad: float, b_rad: float) -> float:
+    """Signed angle (rad, in [−π/2, π/2)) from undirected line b to undirected line a;
+    its magnitude is :func:`line_angle_difference_rad`."""
+    return (a_rad - b_rad + math.pi / 2.0) % math.pi - math.pi / 2.0
+
+
 def fit_line(points: FloatArray) -> RowLine | None:
     """OLS fit y = m·x + q over (N, 2) points; None with < 2 points or no x spread."""
     pts = np.asarray(points, dtype=np.float64)

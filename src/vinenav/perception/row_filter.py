@@ -58,6 +58,7 @@ from vinenav.perception.line_fit import (
     line_angle_difference_rad,
     perpendicular_distance_m,
     signed_lateral_offset_m,
+    signed_line_angle_rad,
 )
 
 FloatArray = NDArray[np.float64]
@@ -119,11 +120,6 @@ def _moved(
         return None
     m_new = (b.y_m - a.y_m) / dx
     return (m_new, a.y_m - m_new * a.x_m, min(a.x_m, b.x_m), max(a.x_m, b.x_m))
-
-
-def _signed_line_angle_rad(a_rad: float, b_rad: float) -> float:
-    """Signed angle (rad, in [−π/2, π/2)) from undirected line b to undirected line a."""
-    return (a_rad - b_rad + math.pi / 2.0) % math.pi - math.pi / 2.0
 
 
 def _foot_x_m(line: RowLine, pose: Pose2D) -> float:
@@ -215,7 +211,7 @@ class _Wall:
         # Every pair of the streak's lines would pass the gates against each other: the
         # spread of their headings (about the new line's, modulo π) and of their
         # offsets stays within one gate, not one gate either side of the newest line.
-        turns = [_signed_line_angle_rad(line_heading_rad(old), heading) for old in self._streak]
+        turns = [signed_line_angle_rad(line_heading_rad(old), heading) for old in self._streak]
         offsets = [signed_lateral_offset_m(old, pose) - offset for old in self._streak]
         return (
             max(turns) - min(turns) <= cfg.gate_slope_rad

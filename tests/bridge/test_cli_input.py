@@ -42,7 +42,7 @@ def _waypoints(tmp_path: Path) -> Path:
 def test_bad_input_is_one_line_and_exit_2(
     args: list[str], says: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    domain = ["--domain-id", str(unique_domain_id("cli"))] if "--domain-id" not in args else []
+    domain = ["--domain-id", str(unique_domain_id())] if "--domain-id" not in args else []
     assert main([*args, *domain]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err

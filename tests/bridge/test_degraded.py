@@ -30,7 +30,7 @@ STEP_S = 0.01
 def test_silent_scan_stops_the_robot_and_its_return_resumes(tmp_path: Path) -> None:
     world = tmp_path / "world.yaml"
     world.write_text(yaml.safe_dump({"name": "w", "vineyard": {"rows": 1, "row_length_m": 12.0}}))
-    domain = unique_domain_id("degraded")
+    domain = unique_domain_id()
     config = select_config(None, {})
     robot = RobotSession(
         RobotSpec(world_file=str(world)), DdsTransport(domain_id=domain, config=config), log=str

@@ -25,7 +25,7 @@ BEST_EFFORT = {"/scan", "/imu/data", "/gps/fix", "/clock"}
 
 
 def test_discovery_reports_ros2_names_types_and_qos() -> None:
-    domain = unique_domain_id("discovery")
+    domain = unique_domain_id()
     transport = DdsTransport(domain_id=domain, config=select_config(None, {}))
     writers = [transport.writer(name) for name in TOPICS]
     readers = [transport.reader(name) for name in ("/scan", "/odom", "/cmd_vel", "/tf_static")]
@@ -55,7 +55,7 @@ def test_discovery_reports_ros2_names_types_and_qos() -> None:
 
 
 def test_namespace_and_remap_change_the_dds_names() -> None:
-    domain = unique_domain_id("namespace")
+    domain = unique_domain_id()
     transport = DdsTransport(
         domain_id=domain,
         config=select_config(None, {}),
@@ -81,7 +81,7 @@ def test_loopback_config_binds_127_0_0_1_without_multicast() -> None:
 
 
 def test_the_participant_announces_a_ros_node_owning_its_endpoints() -> None:
-    domain = unique_domain_id("graph")
+    domain = unique_domain_id()
     transport = DdsTransport(domain_id=domain, config=select_config(None, {}), namespace="/farm")
     transport.announce("vinenav_drive")
     writer = transport.writer("/cmd_vel")

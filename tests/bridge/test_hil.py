@@ -138,7 +138,7 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
     )
     waypoints.write_text(wp.stdout)
     rig = Rig(out=root / "robot", kill_out=root / "robot-kill", world_file=world_file)
-    domain = unique_domain_id("hil")
+    domain = unique_domain_id()
     observer = DdsTransport(domain_id=domain, config=select_config(None, {}))
     graph_topic = Topic(observer.participant, GRAPH_TOPIC, idl.ParticipantEntitiesInfo)
     graph = DataReader(

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
-import zlib
 from typing import Any
 
 from cyclonedds.builtin import (
@@ -40,9 +40,25 @@ HUMBLE_WIRE: dict[str, tuple[str, str]] = {
 }
 
 
-def unique_domain_id(label: str) -> int:
-    """A domain id in 1..230 for one test: pid and test name, so parallel runs do not meet."""
-    return 1 + zlib.crc32(f"{os.getpid()}:{label}".encode()) % 230
+#: DDS domains the bridge tests may use (Cyclone's port mapping allows 0..232).
+DOMAINS = range(1, 231)
+_taken = itertools.count()
+
+
+def unique_domain_id() -> int:
+    """A domain no other bridge test of this run uses, even on another pytest-xdist worker.
+
+    Each worker owns a slice of :data:`DOMAINS` and hands its domains out in turn, so
+    two tests never share one. On a shared domain a drive hears the other test's robot
+    as well: two ``/gps/fix`` streams metres apart read as a run towards the geofence.
+    """
+    workers = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
+    span = len(DOMAINS) // workers
+    n = next(_taken)
+    if n >= span:
+        raise RuntimeError(f"the bridge tests need more than {span} DDS domains per worker")
+    return DOMAINS[(worker % workers) * span + n]
 
 
 def discovered(

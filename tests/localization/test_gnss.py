@@ -14,6 +14,7 @@ from vinenav.core.geodesy import (
     GeodeticPoint,
     enu_to_geodetic,
     haversine_many_m,
+    step_geodetic,
 )
 from vinenav.core.messages import CovarianceType, Header, NavSatFix, NavSatStatus
 from vinenav.localization import (
@@ -40,6 +41,21 @@ def test_haversine_within_1mm_of_the_geodesic_over_100m(latitude_deg: float) -> 
         d = haversine_m(origin.latitude_deg, origin.longitude_deg, p.latitude_deg, p.longitude_deg)
         worst = max(worst, abs(d - ref))
     assert worst <= 1e-3
+
+
+@pytest.mark.parametrize("latitude_deg", [0.0, 45.0628, -33.9, 60.0])
+def test_a_small_step_lands_within_2mm_of_the_geodesic(latitude_deg: float) -> None:
+    origin = GeodeticPoint(latitude_deg, 7.6616, 240.0)
+    for distance_m in (1.0, 10.0, 100.0):
+        for azimuth_deg in range(0, 360, 15):
+            a = math.radians(azimuth_deg)
+            p = step_geodetic(origin, distance_m * math.sin(a), distance_m * math.cos(a))
+            ref = Geodesic.WGS84.Direct(
+                origin.latitude_deg, origin.longitude_deg, azimuth_deg, distance_m
+            )
+            miss = haversine_m(p.latitude_deg, p.longitude_deg, ref["lat2"], ref["lon2"])
+            assert miss <= 2e-3 * distance_m / 100.0 + 1e-6, (distance_m, azimuth_deg)
+            assert p.altitude_m == origin.altitude_m
 
 
 def test_haversine_agrees_with_pymap3d_and_vectorised_form() -> None:

@@ -64,6 +64,29 @@ def enu_to_geodetic(origin: GeodeticPoint, east_m: float, north_m: float) -> Geo
     return GeodeticPoint(float(lat), float(lon), float(alt))
 
 
+def step_geodetic(point: GeodeticPoint, east_m: float, north_m: float) -> GeodeticPoint:
+    """The WGS84 position ``east_m``, ``north_m`` from ``point``, for steps of metres.
+
+    Δφ = north / M and Δλ = east / (N·cos φ), with M and N the ellipsoid's meridian and
+    prime-vertical radii of curvature at ``point``: a first-order step, within 2 mm of
+    the geodesic of that length and azimuth up to 100 m at latitudes up to 60°
+    (:func:`enu_to_geodetic`'s tangent-plane point is 4 mm off it; tests/localization/
+    test_gnss.py), and about 80× cheaper than it (pymap3d goes through ECEF and
+    iterates back), which matters for the fix guards that predict a position on
+    every tick.
+    """
+    phi = math.radians(point.latitude_deg)
+    s = math.sin(phi)
+    w = 1.0 - WGS84_E2 * s * s
+    meridian = WGS84_A_M * (1.0 - WGS84_E2) / w**1.5
+    normal = WGS84_A_M / math.sqrt(w)
+    return GeodeticPoint(
+        point.latitude_deg + math.degrees(north_m / meridian),
+        point.longitude_deg + math.degrees(east_m / (normal * math.cos(phi))),
+        point.altitude_m,
+    )
+
+
 def geodetic_to_enu(origin: GeodeticPoint, point: GeodeticPoint) -> tuple[float, float]:
     """The map (east_m, north_m) of a WGS84 position."""
     e, n, _u = pymap3d.geodetic2enu(

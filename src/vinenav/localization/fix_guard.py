@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic, haversine_m
+from vinenav.core.geodesy import GeodeticPoint, haversine_m, step_geodetic
 from vinenav.core.geometry import Pose2D, wrap_angle
 from vinenav.core.messages import Imu, NavSatFix
 from vinenav.core.tf import TfBuffer, TfError
@@ -64,7 +64,7 @@ def dead_reckoning(
 def _predict(ref: _Reference, pose: Pose2D, enu_yaw_rad: float) -> GeodeticPoint:
     dx, dy = pose.x_m - ref.pose.x_m, pose.y_m - ref.pose.y_m
     c, s = math.cos(enu_yaw_rad), math.sin(enu_yaw_rad)
-    return enu_to_geodetic(ref.point, c * dx - s * dy, s * dx + c * dy)
+    return step_geodetic(ref.point, c * dx - s * dy, s * dx + c * dy)
 
 
 class FixGuard:

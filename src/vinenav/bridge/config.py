@@ -44,6 +44,13 @@ class BridgeConfig(ConfigModel):
         description="s of wall time, 0–60, /clock silent this long (use_sim_time): zero "
         "/cmd_vel (sim time stands still when its source dies)",
     )
+    publisher_check_period_s: float = Field(
+        1.0,
+        gt=0.0,
+        le=60.0,
+        description="s, 0–60, how often the drive counts each sensor topic's publishers "
+        "(more than one: another robot on the domain, the drive stops)",
+    )
     start_timeout_s: float = Field(
         30.0,
         gt=0.0,

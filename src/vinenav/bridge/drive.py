@@ -205,6 +205,8 @@ class DriveSession:
         if spec.algorithm != "lidar":
             sensors.append("/gps/fix")
         self.link.receive(sensors)
+        self._sensors = tuple(sensors)
+        self._crowd_checked_s = -math.inf
         self.link.receive_tf(skip_children=OWN_FRAMES)
         self.link.on_receive = self._on_receive
         self.link.forward(STACK_TOPICS)
@@ -331,6 +333,23 @@ class DriveSession:
         budget = self.spec.timeout_s or self.spec.config.default_timeout_s
         if now_s >= budget and self.ended_by is None:
             self.ended_by = EndedBy.TIMEOUT
+        period = self.spec.bridge.publisher_check_period_s
+        if now_s - self._crowd_checked_s >= period and self.ended_by is None:
+            self._crowd_checked_s = now_s
+            self._check_crowd()
+
+    def _check_crowd(self) -> None:
+        """Stop when a sensor topic has more than one publisher: another robot (or a bag
+        played) on this domain; whose scans and fixes are whose cannot be told apart,
+        and two fixes metres apart read as a run (the geofence) or a jump."""
+        crowded = [(t, n) for t in self._sensors if (n := self.link.publishers(t)) > 1]
+        if crowded:
+            topics = ", ".join(f"{t} ({n})" for t, n in crowded)
+            self.ended_by = EndedBy.ERROR
+            self.error = (
+                f"more than one publisher on {topics}: another robot or a bag on DDS domain "
+                f"{self.link.transport.domain_id}? Give each robot a domain (--domain-id)"
+            )
 
     def run(self) -> DriveResult:
         """Wait for the robot, drive the mission, stop the robot; never raises on a

@@ -244,6 +244,15 @@ class BusLink:
         self._tf_skip = frozenset(skip_children)
         self.receive((TF_TOPIC, TF_STATIC_TOPIC))
 
+    def publishers(self, topic: str) -> int:
+        """How many writers the readers of ``topic`` are matched with (0 if not received)."""
+        status = [
+            reader.get_subscription_matched_status()  # type: ignore[no-untyped-call]  # untyped in cyclonedds
+            for name, reader, _cls in self._readers
+            if name == topic
+        ]
+        return sum(int(s.current_count) for s in status)
+
     def pump(self) -> int:
         """Take every waiting sample, publish it; returns how many were taken."""
         n = 0

@@ -9,7 +9,8 @@ import pytest
 
 from tests.perception.synthetic import wall_scan
 from vinenav.core.geometry import Pose2D
-from vinenav.perception import RowLineDetector, SeparationFailure
+from vinenav.core.messages import RowLine
+from vinenav.perception import PerceptionConfig, RowLineDetector, SeparationFailure
 from vinenav.perception.detector import split_is_valid
 
 WALLS = [-7.0, -4.2, -1.4, 1.4, 4.2, 7.0]
@@ -80,3 +81,36 @@ def test_empty_scan_gives_no_lines() -> None:
 )
 def test_split_validity(labels: list[int], lateral: list[float], valid: bool) -> None:
     assert split_is_valid(np.array(labels) == 1, np.array(lateral) > 0.0, 0.9) is valid
+
+
+#: A 1.9 m row with a 0.5 m canopy: wall faces at ±0.7 m, the next rows' at ±2.6 m.
+NARROW = [-4.5, -2.6, -0.7, 0.7, 2.6, 4.5]
+
+
+def _on_wall(line: RowLine | None, wall_y_m: float) -> bool:
+    """The line runs along the wall face y = wall_y_m (within 5 cm over x 8 … 14 m)."""
+    if line is None:
+        return False
+    xs = np.array([8.0, 14.0])
+    return bool(np.all(np.abs(line.m * xs + line.q_m - wall_y_m) < 0.05))
+
+
+@pytest.mark.parametrize("pose", [Pose2D(8.0, 0.0, 0.1), Pose2D(8.0, 0.2, 0.08), Pose2D(8.0, 0.3)])
+def test_in_a_narrow_row_the_boxes_narrow_to_the_sensed_corridor(pose: Pose2D) -> None:
+    # The thesis' boxes reach 2.5 m: turned 6° toward a wall or 0.3 m off centre, the
+    # robot has the next row's wall face (2.6 m) inside them, seen through the gaps,
+    # and the fit joins it to the near wall. After scans from the centre (a 1.4 m
+    # corridor) the boxes reach 1.25 corridors, 1.75 m: only this row's walls.
+    for ratio, both_walls in ((0.0, False), (1.25, True)):
+        rng = np.random.default_rng(3)
+        det = RowLineDetector(PerceptionConfig(corridor_box_ratio=ratio))
+        assert det.lateral_reach_m() is None  # nothing sensed yet: the boxes alone
+        for i in range(5):
+            centre = Pose2D(6.0 + 0.05 * i, 0.0, 0.0)
+            det.detect(wall_scan(centre, NARROW, fill=0.5, rng=rng), centre, centre)
+        assert det.corridor_m == pytest.approx(1.4, abs=0.02)
+        det.reset()  # a new navigation frame: the corridor stays
+        lines = det.detect(wall_scan(pose, NARROW, fill=0.5, rng=rng), pose, pose)
+        found = _on_wall(lines.left, 0.7) and _on_wall(lines.right, -0.7)
+        assert found is both_walls, ratio
+    assert det.lateral_reach_m() == pytest.approx(1.75, abs=0.03)

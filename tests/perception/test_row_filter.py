@@ -172,6 +172,35 @@ def test_a_restarted_window_gates_from_its_first_sample() -> None:
     assert fresh.update(_left_at(0.0, 2.25), Pose2D()).left_accepted  # no gate yet
 
 
+def _new_row_left_at(q_m: float) -> RowLines:
+    """A new row's scan: the left wall straight at ``q_m``, the right one 11° across it
+    (a fit into a staggered row start), so that the row's corridor is not sensed."""
+    return RowLines(
+        Header(0.0, "local"),
+        RowLine(0.0, q_m, -2.0, 6.0),
+        RowLine(0.2, -1.4, -2.0, 6.0),
+    )
+
+
+@pytest.mark.parametrize(("q_m", "restarts"), [(3.0, False), (2.0, True)])
+def test_a_restart_stands_within_one_and_a_half_typical_corridors_of_the_other_wall(
+    q_m: float, restarts: bool
+) -> None:
+    # The rows before showed a 2.8 m corridor. In this row the walls are not parallel
+    # yet (its own corridor is unknown), and the left window goes stale. A streak at
+    # 3.0 m stands 4.4 m from the right wall: more than 1.5 corridors (4.2 m), the
+    # wall beyond. One at 2.0 m (3.4 m from it) is a wall of this corridor.
+    flt = _settled()
+    flt.reset()
+    assert flt.typical_corridor_m == pytest.approx(2.8)  # a block's rows share it
+    for _ in range(5):
+        flt.update(_new_row_left_at(1.4), Pose2D())
+    assert flt.corridor_m is None
+    outcomes = [flt.update(_new_row_left_at(q_m), Pose2D()) for _ in range(8)]
+    assert any(u.left_restarted for u in outcomes) is restarts
+    assert _left_q_m(flt) == pytest.approx(q_m if restarts else 1.4)
+
+
 @pytest.mark.parametrize(
     ("y_robot", "d0", "d1"), [(0.0, 1.4, 1.4), (1.0, 0.4, 2.4), (-0.5, 1.9, 0.9)]
 )

@@ -167,6 +167,13 @@ class MissionConfig(ConfigModel):
         description="m, 0–10, clustering keeps the points this near the averaged walls "
         "(canopy 0.5 m deep, a curved wall's bend from its chord); 0 = the thesis' boxes alone",
     )
+    corridor_box_ratio: float = Field(
+        1.25,
+        ge=0.0,
+        le=10.0,
+        description="clustering: the boxes reach at most this many sensed corridors (the "
+        "median wall-to-wall width of the scans so far) to each side; 0 = the thesis' boxes",
+    )
     side_split_fallback: bool = Field(
         True,
         description="clustering: when EM splits one wall in two (a wall with missing plants "

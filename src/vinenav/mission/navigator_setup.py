@@ -124,5 +124,6 @@ def mission_perception_config(config: MissionConfig | None = None) -> Perception
             "end_of_row": end,
             "wall_gate_m": mc.wall_gate_m,
             "side_split_fallback": mc.side_split_fallback,
+            "corridor_box_ratio": mc.corridor_box_ratio,
         }
     )

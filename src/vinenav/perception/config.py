@@ -90,6 +90,13 @@ class RowLinesFilterConfig(ConfigModel):
     max_consecutive_rejections: int = Field(
         10, ge=1, le=10_000, description="after this many rejections in a row the window restarts"
     )
+    restart_corridor_ratio: float = Field(
+        1.5,
+        gt=1.0,
+        le=4.0,
+        description="a restart stands at most this many sensed corridors from the other, "
+        "gating wall (the wall beyond stands about two)",
+    )
     wall_cloud_points: int = Field(
         50, ge=2, le=100_000, description="N points per averaged line in the wall cloud (§3.2.2)"
     )
@@ -214,6 +221,13 @@ class PerceptionConfig(ConfigModel):
         ge=0.5,
         le=1.0,
         description="share of a cluster's points on one side of the robot for a valid split",
+    )
+    corridor_box_ratio: float = Field(
+        0.0,
+        ge=0.0,
+        le=10.0,
+        description="the boxes reach at most this many sensed corridors to each side "
+        "(0 = off, the thesis' boxes alone): narrow rows put the next walls inside them",
     )
 
     @model_validator(mode="after")

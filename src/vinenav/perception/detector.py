@@ -10,6 +10,16 @@ narrow rows it stands just beyond them. When the gate leaves fewer than
 ``em.min_points`` on either side of the robot (the robot moved across the row, the
 walls ended) the ungated points are used.
 
+With ``corridor_box_ratio`` > 0 the boxes reach at most that many sensed corridors to
+each side of the robot: the corridor is the median distance apart, abeam the robot,
+of the two walls of the scans so far (near-parallel walls, one on each side), kept
+across rows and frames — a block's rows share their spacing. In a 1.9 m row the
+walls of the next rows stand 2.6 m out, inside the thesis' 2.5 m boxes as soon as
+the robot is 0.1 m off centre or turned toward them (a fit through a gap of missing
+plants then joins the near wall to the one beyond, 25° across the row); 1.25
+corridors (1.75 m there) keeps both walls of the robot's own corridor with the robot
+beside either, and leaves the thesis' 2.8 m rows (a 2.3 m corridor) to its boxes.
+
 EM starts from the previous scan's mixture (warm start); a split is valid only when
 each cluster lies, for ``min_side_purity`` of its points, on one side of the robot and
 the two sides differ (two walls, one on each side). An invalid warm result is retried
@@ -27,6 +37,7 @@ separate so that the BT nodes of §3.2.2/§3.4.4 can own them.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Iterable
 
 import numpy as np
@@ -50,12 +61,17 @@ from vinenav.perception.line_fit import (
 )
 from vinenav.perception.projection import FloatArray, transform_xy
 
+#: Corridor widths kept for the median: 30 s of scans at 10 Hz.
+CORRIDOR_SAMPLES = 300
+
 
 class RowLineDetector:
-    """Stateful only through the EM warm start (the previous scan's mixture)."""
+    """Stateful through the EM warm start (the previous scan's mixture) and the corridor
+    widths sensed so far."""
 
     def __init__(self, config: PerceptionConfig | None = None) -> None:
         self.config = config or PerceptionConfig()
+        self._widths: deque[float] = deque(maxlen=CORRIDOR_SAMPLES)
         self.last_em: EmResult | CannotSeparate | None = None
         self._last_nav: FloatArray | None = None
         self._trig_key: tuple[float, float, int] | None = None
@@ -77,8 +93,21 @@ class RowLineDetector:
             self._trig_key = key
         return self._trig
 
+    @property
+    def corridor_m(self) -> float | None:
+        """The median distance (m) apart of the two walls of the scans so far, or None."""
+        return float(np.median(np.array(self._widths))) if self._widths else None
+
+    def lateral_reach_m(self) -> float | None:
+        """How far (m) to each side of the robot the boxes keep points: ``corridor_box_ratio``
+        × :attr:`corridor_m`; None while off or before a corridor was sensed."""
+        corridor = self.corridor_m
+        ratio = self.config.corridor_box_ratio
+        return None if ratio <= 0.0 or corridor is None else ratio * corridor
+
     def reset(self) -> None:
-        """Forget the warm start (a new navigation frame makes it meaningless)."""
+        """Forget the warm start (a new navigation frame makes it meaningless); the
+        corridor stays."""
         self.last_em = None
         self._last_nav = None
 
@@ -108,6 +137,9 @@ class RowLineDetector:
         laser = scan.ranges.compress(valid) * self._beam_trig(scan).compress(valid, axis=1)
         in_box = transform_xy(T_box_laser, laser[0], laser[1])
         kept = ~chain_removes_xy(in_box[0], in_box[1], self.config.boxes)
+        reach = self.lateral_reach_m()
+        if reach is not None:
+            kept &= np.abs(in_box[1]) < reach
         laser = laser.compress(kept, axis=1)
         nav = transform_xy(T_nav_laser, laser[0], laser[1])
         self._last_nav = nav
@@ -137,7 +169,18 @@ class RowLineDetector:
             if line is not None:
                 lines.append(line)
         left_line, right_line = assign_sides(lines, robot_pose_in_nav)
-        return RowLines(header, left_line, right_line)
+        walls = RowLines(header, left_line, right_line)
+        parallel = self.config.filter.gate_slope_rad
+        if (
+            left_line is not None
+            and right_line is not None
+            and plausible_walls(walls, robot_pose_in_nav, parallel)
+        ):
+            self._widths.append(
+                signed_lateral_offset_m(left_line, robot_pose_in_nav)
+                - signed_lateral_offset_m(right_line, robot_pose_in_nav)
+            )
+        return walls
 
     def _side_split_usable(self, failure: CannotSeparate, left: BoolArray) -> bool:
         """With ``side_split_fallback``: EM put both clusters on one side, each side holds
@@ -192,14 +235,17 @@ _HOPELESS = (
 _GATE_MAX_ANGLE_RAD = 0.2
 
 
-def plausible_walls(walls: RowLines, robot: Pose2D) -> bool:
-    """Two walls, near-parallel, one on each side of the robot: a row to gate with."""
+def plausible_walls(
+    walls: RowLines, robot: Pose2D, max_angle_rad: float = _GATE_MAX_ANGLE_RAD
+) -> bool:
+    """Two walls, within ``max_angle_rad`` of parallel, one on each side of the robot: a
+    row to gate with (or to measure the corridor on)."""
     left, right = walls.left, walls.right
     if left is None or right is None:
         return False
     angle = line_angle_difference_rad(math.atan(left.m), math.atan(right.m))
     sides = signed_lateral_offset_m(left, robot) * signed_lateral_offset_m(right, robot)
-    return angle <= _GATE_MAX_ANGLE_RAD and sides < 0.0
+    return angle <= max_angle_rad and sides < 0.0
 
 
 def wall_gate(x: FloatArray, y: FloatArray, walls: RowLines, gate_m: float) -> BoolArray:

@@ -19,7 +19,10 @@ but only on evidence that a wall stands there: the new line passes the robot-hea
 test, the rejected streak's lines lie within both gates of each other (the spread of
 their headings and of their offsets), and it is no farther from the robot than the
 widest corridor both gated, parallel walls have shown in this row (the wall beyond a
-gap of missing plants stands a corridor and a canopy farther out). A restarted window
+gap of missing plants stands a corridor and a canopy farther out), nor farther from
+the other wall, while that one gates, than ``restart_corridor_ratio`` × the typical
+corridor (the median of the widths sensed in this row and the rows before: the next
+wall beyond stands about two corridors from the other wall). A restarted window
 gates from its first sample: the streak behind it was consistent, and lines that
 creep away from it must not enter ungated. A window
 that went stale (a bad scan that reset it, a frame that moved) is followed by the
@@ -45,6 +48,7 @@ from __future__ import annotations
 import functools
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +66,9 @@ from vinenav.perception.line_fit import (
 )
 
 FloatArray = NDArray[np.float64]
+
+#: Sensed corridor widths kept for the typical corridor: 30 s of scans at 10 Hz.
+TYPICAL_WIDTH_SAMPLES = 300
 
 
 def ema_weights(n: int, decay_lambda: float) -> FloatArray:
@@ -170,9 +177,15 @@ class _Wall:
         return heading_diff > self._cfg.gate_slope_rad or offset_diff > self._cfg.gate_offset_m
 
     def offer(
-        self, line: RowLine | None, pose: Pose2D, corridor_m: float | None = None
+        self,
+        line: RowLine | None,
+        pose: Pose2D,
+        corridor_m: float | None = None,
+        partner: Callable[[], tuple[float, float] | None] | None = None,
     ) -> tuple[bool, bool]:
-        """(accepted, restarted); ``corridor_m``: the widest corridor sensed in this row."""
+        """(accepted, restarted); ``corridor_m``: the widest corridor sensed in this row;
+        ``partner``: gives the other, gating wall's offset from the robot and the
+        farthest a restart may stand from it (m), asked only when a restart is judged."""
         if line is None:
             return False, False
         restarted = False
@@ -180,7 +193,7 @@ class _Wall:
             self.rejections += 1
             self._streak.append(line)
             if self.rejections < self._cfg.max_consecutive_rejections or not self._restarts(
-                line, pose, corridor_m
+                line, pose, corridor_m, partner
             ):
                 return False, False
             self.window.clear()
@@ -197,16 +210,26 @@ class _Wall:
             )
         return True, restarted
 
-    def _restarts(self, line: RowLine, pose: Pose2D, corridor_m: float | None) -> bool:
+    def _restarts(
+        self,
+        line: RowLine,
+        pose: Pose2D,
+        corridor_m: float | None,
+        partner: Callable[[], tuple[float, float] | None] | None,
+    ) -> bool:
         """A stale window restarts on ``line`` only if a wall stands there: the line is
-        plausible beside the robot, no farther from it than the corridor is wide, and
-        the whole rejected streak agrees with it."""
+        plausible beside the robot, no farther from it than the corridor is wide, nor
+        from the other wall than ``partner`` allows, and the whole rejected streak
+        agrees with it."""
         cfg = self._cfg
         heading = line_heading_rad(line)
         if self._crosses_robot(heading, pose):
             return False
         offset = signed_lateral_offset_m(line, pose)
         if corridor_m is not None and abs(offset) > corridor_m:
+            return False
+        bound = partner() if partner is not None else None
+        if bound is not None and abs(offset - bound[0]) > bound[1]:
             return False
         # Every pair of the streak's lines would pass the gates against each other: the
         # spread of their headings (about the new line's, modulo π) and of their
@@ -267,17 +290,44 @@ class RowLinesFilter:
         self._right = _Wall(self.config)
         self._header = Header(0.0, "")
         self._corridor_m: float | None = None
+        #: Widths (m) the gated, parallel walls showed, this row and the rows before.
+        self._widths: deque[float] = deque(maxlen=TYPICAL_WIDTH_SAMPLES)
 
     def update(self, lines: RowLines, robot_pose: Pose2D) -> FilterUpdate:
         """Offer one scan's lines (navigation frame) taken with the robot at ``robot_pose``."""
         corridor = self._corridor_m
-        left_ok, left_restart = self._left.offer(lines.left, robot_pose, corridor)
-        right_ok, right_restart = self._right.offer(lines.right, robot_pose, corridor)
+        left_ok, left_restart = self._left.offer(
+            lines.left, robot_pose, corridor, lambda: self._partner(self._right, robot_pose)
+        )
+        right_ok, right_restart = self._right.offer(
+            lines.right, robot_pose, corridor, lambda: self._partner(self._left, robot_pose)
+        )
         if left_ok or right_ok:
             self._header = lines.header
         if left_ok and right_ok and not (left_restart or right_restart):
             self._sense_corridor(robot_pose)
         return FilterUpdate(left_ok, right_ok, left_restart, right_restart)
+
+    @property
+    def typical_corridor_m(self) -> float | None:
+        """The median width (m) of the corridors sensed so far (kept across rows)."""
+        return float(np.median(np.array(self._widths))) if self._widths else None
+
+    def _partner(self, wall: _Wall, pose: Pose2D) -> tuple[float, float] | None:
+        """``wall``'s offset from the robot and the farthest the other wall's restart may
+        stand from it, when ``wall`` gates (enough samples, none rejected since) and a
+        corridor was sensed; else None."""
+        typical = self.typical_corridor_m
+        average = wall.average()
+        if (
+            typical is None
+            or average is None
+            or wall.rejections > 0
+            or len(wall.window) < self.config.min_samples_for_gating
+        ):
+            return None
+        offset = signed_lateral_offset_m(average, pose)
+        return offset, self.config.restart_corridor_ratio * typical
 
     @property
     def corridor_m(self) -> float | None:
@@ -296,6 +346,7 @@ class RowLinesFilter:
         if skew > cfg.gate_slope_rad:
             return
         width = abs(signed_lateral_offset_m(left, pose) - signed_lateral_offset_m(right, pose))
+        self._widths.append(width)
         self._corridor_m = width if self._corridor_m is None else max(self._corridor_m, width)
 
     def reframe(self, new_in_old: Pose2D) -> None:
@@ -306,7 +357,8 @@ class RowLinesFilter:
         self._right.reframe(new_in_old)
 
     def reset(self) -> None:
-        """Forget every sample and the corridor (row entry, new navigation frame)."""
+        """Forget every sample and the row's corridor (row entry, new navigation frame);
+        the typical corridor stays: a block's rows share their spacing."""
         self._left.clear()
         self._right.clear()
         self._corridor_m = None

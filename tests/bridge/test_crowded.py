@@ -12,13 +12,9 @@ import threading
 import time
 from pathlib import Path
 
-import yaml
-
-from tests.bridge.wire import unique_domain_id
-from vinenav.bridge.config import DriveSpec, RobotSpec
+from tests.bridge.wire import hand_stepped_rig
 from vinenav.bridge.cyclone import select_config
-from vinenav.bridge.drive import DriveResult, DriveSession
-from vinenav.bridge.robot import RobotSession
+from vinenav.bridge.drive import DriveResult
 from vinenav.bridge.transport import DdsTransport
 from vinenav.mission.record import EndedBy
 
@@ -26,20 +22,9 @@ STEP_S = 0.01
 
 
 def test_a_second_scan_publisher_on_the_domain_stops_the_drive(tmp_path: Path) -> None:
-    world = tmp_path / "world.yaml"
-    world.write_text(yaml.safe_dump({"name": "w", "vineyard": {"rows": 1, "row_length_m": 12.0}}))
-    domain = unique_domain_id()
-    config = select_config(None, {})
-    robot = RobotSession(
-        RobotSpec(world_file=str(world)), DdsTransport(domain_id=domain, config=config), log=str
-    )
-    other = DdsTransport(domain_id=domain, config=config)
+    robot, drive, domain = hand_stepped_rig(tmp_path)
+    other = DdsTransport(domain_id=domain, config=select_config(None, {}))
     other.writer("/scan")  # matched by the drive's reader; it need not write
-    drive = DriveSession(
-        DriveSpec(algorithm="lidar", rows=1, use_sim_time=True),
-        DdsTransport(domain_id=domain, config=config),
-        log=str,
-    )
     results: list[DriveResult] = []
     thread = threading.Thread(target=lambda: results.append(drive.run()), daemon=True)
     robot.attach()

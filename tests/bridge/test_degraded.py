@@ -14,33 +14,15 @@ import threading
 import time
 from pathlib import Path
 
-import yaml
-
-from tests.bridge.wire import unique_domain_id
-from vinenav.bridge.config import DriveSpec, RobotSpec
-from vinenav.bridge.cyclone import select_config
-from vinenav.bridge.drive import DriveSession
-from vinenav.bridge.robot import RobotSession
-from vinenav.bridge.transport import DdsTransport
+from tests.bridge.wire import hand_stepped_rig
 from vinenav.core.messages import Twist
 
 STEP_S = 0.01
 
 
 def test_silent_scan_stops_the_robot_and_its_return_resumes(tmp_path: Path) -> None:
-    world = tmp_path / "world.yaml"
-    world.write_text(yaml.safe_dump({"name": "w", "vineyard": {"rows": 1, "row_length_m": 12.0}}))
-    domain = unique_domain_id()
-    config = select_config(None, {})
-    robot = RobotSession(
-        RobotSpec(world_file=str(world)), DdsTransport(domain_id=domain, config=config), log=str
-    )
     log: list[str] = []
-    drive = DriveSession(
-        DriveSpec(algorithm="lidar", rows=1, use_sim_time=True),
-        DdsTransport(domain_id=domain, config=config),
-        log=log.append,
-    )
+    robot, drive, _domain = hand_stepped_rig(tmp_path, log.append)
     thread = threading.Thread(target=drive.run, daemon=True)
     robot.attach()
     lidar_hz = robot.sim.config.lidar.rate_hz

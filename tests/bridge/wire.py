@@ -1,12 +1,14 @@
-"""Helpers of the bridge tests: unique DDS domains and a discovery reader."""
+"""Helpers of the bridge tests: unique DDS domains, a discovery reader, an in-process rig."""
 
 from __future__ import annotations
 
 import itertools
 import os
 import time
+from pathlib import Path
 from typing import Any
 
+import yaml
 from cyclonedds.builtin import (
     BuiltinDataReader,
     BuiltinTopicDcpsParticipant,
@@ -14,6 +16,12 @@ from cyclonedds.builtin import (
     BuiltinTopicDcpsSubscription,
 )
 from cyclonedds.domain import DomainParticipant
+
+from vinenav.bridge.config import DriveSpec, RobotSpec
+from vinenav.bridge.cyclone import select_config
+from vinenav.bridge.drive import DriveSession, Log
+from vinenav.bridge.robot import RobotSession
+from vinenav.bridge.transport import DdsTransport
 
 #: Humble's names and DDS type names of the wire, written out from the .msg packages
 #: (sensor_msgs, nav_msgs, geometry_msgs, tf2_msgs, std_msgs, visualization_msgs,
@@ -86,3 +94,22 @@ def participants(participant: DomainParticipant) -> list[Any]:
     """The participants discovered so far (DcpsParticipant samples)."""
     reader = BuiltinDataReader(participant, BuiltinTopicDcpsParticipant)
     return list(reader.take(N=256))
+
+
+def hand_stepped_rig(tmp_path: Path, log: Log = str) -> tuple[RobotSession, DriveSession, int]:
+    """A robot in a world of one 12 m row, to be stepped by hand (its sim and
+    ``/clock``), and a lidar drive on ``/clock`` (``use_sim_time``), both on a fresh
+    loopback domain (returned too): not yet attached nor started."""
+    world = tmp_path / "world.yaml"
+    world.write_text(yaml.safe_dump({"name": "w", "vineyard": {"rows": 1, "row_length_m": 12.0}}))
+    domain = unique_domain_id()
+    config = select_config(None, {})
+    robot = RobotSession(
+        RobotSpec(world_file=str(world)), DdsTransport(domain_id=domain, config=config), log=str
+    )
+    drive = DriveSession(
+        DriveSpec(algorithm="lidar", rows=1, use_sim_time=True),
+        DdsTransport(domain_id=domain, config=config),
+        log=log,
+    )
+    return robot, drive, domain

@@ -22,11 +22,12 @@ from vinenav.perception.em import (
     SeparationFailure,
     em_two_gaussians,
 )
+from vinenav.perception.ema import ema_weights
 from vinenav.perception.end_of_row import EndOfRowCause, EndOfRowDetector, EndOfRowEvent
 from vinenav.perception.errors import BoxFrameError, PerceptionError, RowLinesUnavailableError
 from vinenav.perception.line_fit import assign_sides, fit_line, perpendicular_distance_m
 from vinenav.perception.projection import points_to_cloud, scan_to_points
-from vinenav.perception.row_filter import FilterUpdate, RowLinesFilter, ema_weights
+from vinenav.perception.row_filter import FilterUpdate, RowLinesFilter
 
 #: ROS laser_filters' name for one box of the chain.
 BoxFilter = BoxFilterConfig

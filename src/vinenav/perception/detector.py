@@ -37,7 +37,6 @@ separate so that the BT nodes of §3.2.2/§3.4.4 can own them.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Iterable
 
 import numpy as np
@@ -46,6 +45,7 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, LaserScan, RowLine, RowLines
 from vinenav.perception.box_filter import BoolArray, chain_removes_xy, valid_beams
 from vinenav.perception.config import PerceptionConfig
+from vinenav.perception.corridor import SensedCorridor
 from vinenav.perception.em import (
     CannotSeparate,
     EmResult,
@@ -61,9 +61,6 @@ from vinenav.perception.line_fit import (
 )
 from vinenav.perception.projection import FloatArray, transform_xy
 
-#: Corridor widths kept for the median: 30 s of scans at 10 Hz.
-CORRIDOR_SAMPLES = 300
-
 
 class RowLineDetector:
     """Stateful through the EM warm start (the previous scan's mixture) and the corridor
@@ -71,7 +68,7 @@ class RowLineDetector:
 
     def __init__(self, config: PerceptionConfig | None = None) -> None:
         self.config = config or PerceptionConfig()
-        self._widths: deque[float] = deque(maxlen=CORRIDOR_SAMPLES)
+        self._corridor = SensedCorridor()
         self.last_em: EmResult | CannotSeparate | None = None
         self._last_nav: FloatArray | None = None
         self._trig_key: tuple[float, float, int] | None = None
@@ -96,7 +93,7 @@ class RowLineDetector:
     @property
     def corridor_m(self) -> float | None:
         """The median distance (m) apart of the two walls of the scans so far, or None."""
-        return float(np.median(np.array(self._widths))) if self._widths else None
+        return self._corridor.median_m
 
     def lateral_reach_m(self) -> float | None:
         """How far (m) to each side of the robot the boxes keep points: ``corridor_box_ratio``
@@ -176,7 +173,7 @@ class RowLineDetector:
             and right_line is not None
             and plausible_walls(walls, robot_pose_in_nav, parallel)
         ):
-            self._widths.append(
+            self._corridor.add(
                 signed_lateral_offset_m(left_line, robot_pose_in_nav)
                 - signed_lateral_offset_m(right_line, robot_pose_in_nav)
             )

@@ -57,6 +57,8 @@ from numpy.typing import NDArray
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, RowLine, RowLines
 from vinenav.perception.config import RowLinesFilterConfig
+from vinenav.perception.corridor import SensedCorridor
+from vinenav.perception.ema import weighted_average
 from vinenav.perception.errors import RowLinesUnavailableError
 from vinenav.perception.line_fit import (
     line_angle_difference_rad,
@@ -66,29 +68,6 @@ from vinenav.perception.line_fit import (
 )
 
 FloatArray = NDArray[np.float64]
-
-#: Sensed corridor widths kept for the typical corridor: 30 s of scans at 10 Hz.
-TYPICAL_WIDTH_SAMPLES = 300
-
-
-def ema_weights(n: int, decay_lambda: float) -> FloatArray:
-    """Normalised eq. 3.1 weights w_i = e^(−λ(n−i)), i = 0 … n−1 (the newest is last)."""
-    i = np.arange(n, dtype=np.float64)
-    w = np.exp(-decay_lambda * (n - i))
-    return np.asarray(w / w.sum())
-
-
-@functools.lru_cache(maxsize=64)
-def _shared_ema_weights(n: int, decay_lambda: float) -> FloatArray:
-    """:func:`ema_weights`, computed once per (n, λ) and read-only (it is shared)."""
-    w = ema_weights(n, decay_lambda)
-    w.flags.writeable = False
-    return w
-
-
-def weighted_average(samples: FloatArray, decay_lambda: float) -> FloatArray:
-    """Eq. 3.2 over the rows of ``samples`` (oldest first), column by column."""
-    return np.asarray(_shared_ema_weights(len(samples), decay_lambda) @ samples)
 
 
 @functools.lru_cache(maxsize=8)
@@ -291,7 +270,7 @@ class RowLinesFilter:
         self._header = Header(0.0, "")
         self._corridor_m: float | None = None
         #: Widths (m) the gated, parallel walls showed, this row and the rows before.
-        self._widths: deque[float] = deque(maxlen=TYPICAL_WIDTH_SAMPLES)
+        self._typical = SensedCorridor()
 
     def update(self, lines: RowLines, robot_pose: Pose2D) -> FilterUpdate:
         """Offer one scan's lines (navigation frame) taken with the robot at ``robot_pose``."""
@@ -311,7 +290,7 @@ class RowLinesFilter:
     @property
     def typical_corridor_m(self) -> float | None:
         """The median width (m) of the corridors sensed so far (kept across rows)."""
-        return float(np.median(np.array(self._widths))) if self._widths else None
+        return self._typical.median_m
 
     def _partner(self, wall: _Wall, pose: Pose2D) -> tuple[float, float] | None:
         """``wall``'s offset from the robot and the farthest the other wall's restart may
@@ -346,7 +325,7 @@ class RowLinesFilter:
         if skew > cfg.gate_slope_rad:
             return
         width = abs(signed_lateral_offset_m(left, pose) - signed_lateral_offset_m(right, pose))
-        self._widths.append(width)
+        self._typical.add(width)
         self._corridor_m = width if self._corridor_m is None else max(self._corridor_m, width)
 
     def reframe(self, new_in_old: Pose2D) -> None:

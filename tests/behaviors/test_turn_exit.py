@@ -25,7 +25,7 @@ from vinenav.bt import Blackboard, BtContext
 from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import Header, RowLine, RowLines
+from vinenav.core.messages import Header, PointCloud2, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
 
 ROBOT_X_M = 18.0
@@ -48,8 +48,10 @@ def _goals(
     lines_end_x_m: float = 20.0,
     last_row: bool = False,
     lidar_end: bool = True,
+    bus: Bus | None = None,
 ) -> list[Pose2D]:
-    clock, bus, tf = Clock(), Bus(), TfBuffer()
+    clock, tf = Clock(), TfBuffer()
+    bus = Bus() if bus is None else bus
     bb = Blackboard()
     plan = TurnPlan(TurnConfig(), headland_m=2.5, speed_mps=0.5, half_width_m=0.2159)
     ctx = BtContext.of(clock, bus, tf, plan, blackboard=bb)
@@ -114,6 +116,30 @@ def test_a_row_end_from_the_waypoints_caps_the_walls_end_at_its_own_reach(last_r
     assert goal.x_m == pytest.approx(ROBOT_X_M + 0.35 + 0.35)
     goal = _goals(with_scan=False, last_row=last_row, lidar_end=False)[0]
     assert goal.x_m == pytest.approx(ROBOT_X_M + 0.35 + 0.35)
+
+
+def _wall_cloud(x_from_m: float, x_to_m: float) -> np.ndarray:
+    """The artificial walls at y = ±1.4 m from ``x_from_m`` to ``x_to_m``, 0.1 m apart."""
+    x = np.arange(x_from_m, x_to_m + 1e-9, 0.1)
+    walls = [np.column_stack([x, np.full(len(x), y), np.zeros(len(x))]) for y in (1.4, -1.4)]
+    return np.concatenate(walls)
+
+
+@pytest.mark.parametrize(("with_scan", "end_x_m"), [(True, 18.5), (False, 18.6)])
+def test_the_rows_last_wall_cloud_ends_where_the_turn_takes_the_walls_to_end(
+    with_scan: bool, end_x_m: float
+) -> None:
+    # The row's last cloud ran on with the lines into the next block (x = 20 m). No
+    # lines are averaged in the turn, so the costmaps would keep it and wall the
+    # turn's way out: planning the turn republishes it cut where the turn takes the
+    # walls to end (the scan's 0.5 m, or the lines' end capped at 0.6 m).
+    bus = Bus()
+    bus.publish("/row_walls", PointCloud2(Header(0.0, "local"), _wall_cloud(12.0, 20.0)))
+    _goals(with_scan=with_scan, bus=bus)
+    cloud = bus.latest("/row_walls", PointCloud2)
+    assert cloud is not None
+    assert cloud.header.frame_id == "local"
+    np.testing.assert_allclose(cloud.points, _wall_cloud(12.0, end_x_m), atol=1e-9)
 
 
 def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> None:

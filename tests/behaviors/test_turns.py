@@ -108,13 +108,17 @@ def test_a_circle_that_does_not_fit_becomes_two_quarter_arcs_that_do(
 
 def test_no_room_for_an_arc_turns_in_place_at_both_corners() -> None:
     # 1.2 m leave 0.75 m for the turn at 0.5 m/s: an arc would be 0.4 m < min_arc_radius_m.
-    # Turning in place needs the robot to cross the row end sideways after pure pursuit
-    # cut the corner, the most compact turn there is (0.99 m here).
+    # Turning in place, the robot crosses the row end sideways after pure pursuit cut
+    # the corner (0.99 m beyond the walls' end here), but never farther than the
+    # headland less the overhang and the speed's overshoot (0.85 m): 0.99 m put the
+    # crossing 5 cm from the field's edge.
     goals = _goals(2.8, 1.2)
     xs = {round(g.x_m, 9) for g in goals}
     assert len(xs) == 1  # the robot drives out, turns, crosses at one x, turns again
     corner = CFG.clearance_m + 0.2159 + CFG.lookahead_m(0.5) / math.sqrt(2.0)
-    assert _beyond_end_m(goals) == pytest.approx(corner + CFG.wall_overhang_m)
+    room = 1.2 - CFG.wall_overhang_m - 0.5 * CFG.overshoot_s
+    assert room < corner
+    assert _beyond_end_m(goals) == pytest.approx(room + CFG.wall_overhang_m)
     assert goals[-1].y_m == pytest.approx(2.8)
     assert abs(wrap_angle(goals[-1].yaw_rad - math.pi)) < 1e-9
     sideways = goals[1:-1]

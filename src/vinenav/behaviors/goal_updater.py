@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
+import numpy as np
+
 from vinenav.behaviors.goals import (
     GoalComputationError,
     RowAxes,
@@ -35,6 +37,7 @@ from vinenav.behaviors.turns import (
     headland_turn,
     last_row_exit_m,
     plan_spacing_m,
+    trusted_walls_end_m,
     turn_shape,
     wall_end_ahead_m,
 )
@@ -49,7 +52,7 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D, wrap_angle
-from vinenav.core.messages import Header, PoseStamped, RowLines
+from vinenav.core.messages import Header, PointCloud2, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import PerceptionConfig
 
@@ -87,6 +90,9 @@ class CustomGoalUpdaterAction(BtNode):
             from the GNSS waypoints (the hybrid's ``{lidar_end}``): the robot stands at
             the plan's row end, so the walls end at most the TurnPlan's
             ``waypoint_end_ahead_max_m`` ahead, not ``row_end_ahead_max_m``.
+        cloud_topic (in, str, default ``/row_walls``): with a TurnPlan, the row's last
+            wall cloud, republished when the turn is planned without its points beyond
+            the walls' end (:meth:`_cut_walls`).
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
@@ -117,6 +123,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("scan_topic", str, default="/scan", description="LaserScan (wall ends)"),
         input_port("last_row", bool, default=False, description="end row: exit goal only"),
         input_port("lidar_end", bool, default=True, description="false: row end from GNSS"),
+        input_port("cloud_topic", str, default="/row_walls", description="wall PointCloud2"),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
 
@@ -189,10 +196,14 @@ class CustomGoalUpdaterAction(BtNode):
         assert plan is not None
         left = turn_is_left(turn, first_turn_left=first_left)
         extra = bool(self.get_input("extra_goals"))
+        end_ahead = self._walls_end_m(lines, robot, axes, plan)
+        if end_ahead is not None:  # the turn takes the walls to end there
+            trusted = trusted_walls_end_m(end_ahead, plan)
+            self._cut_walls(lines.header.frame_id, robot, axes, trusted)
         shape = turn_shape(
             axes,
             turn_left=left,
-            end_ahead_m=self._walls_end_m(lines, robot, axes, plan),
+            end_ahead_m=end_ahead,
             spacing_m=plan_spacing_m(self._plan, turn),
             plan=plan,
             max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
@@ -212,6 +223,24 @@ class CustomGoalUpdaterAction(BtNode):
             c, s = math.cos(last.yaw_rad), math.sin(last.yaw_rad)
             poses.append(Pose2D(last.x_m + entry * c, last.y_m + entry * s, last.yaw_rad))
         return poses
+
+    def _cut_walls(self, frame: str, robot: Pose2D, axes: RowAxes, end_ahead_m: float) -> None:
+        """Republish the row's last wall cloud without its points beyond the walls' end.
+
+        No row lines are averaged in the turn, so the costmaps keep the row's last
+        cloud through it; lines that ran on across the headland (into an aligned block,
+        or a wall drawn on to the other one's end) would wall the turn's way out.
+        """
+        topic = str(self.get_input("cloud_topic"))
+        cloud = self._bus.latest(topic, PointCloud2)
+        if cloud is None or cloud.header.frame_id != frame or len(cloud.points) == 0:
+            return
+        ux, uy = axes.u
+        pts = np.asarray(cloud.points, dtype=np.float64)
+        ahead = (pts[:, 0] - robot.x_m) * ux + (pts[:, 1] - robot.y_m) * uy
+        keep = ahead <= end_ahead_m
+        if not keep.all():
+            self._bus.publish(topic, PointCloud2(cloud.header, pts[keep]))
 
     def _last_row_exit(self, lines: RowLines, robot: Pose2D, axes: RowAxes) -> Pose2D:
         """The last row's one end-row goal: the turn's exit, facing along the row."""

@@ -167,7 +167,8 @@ class RowLinesNodeAction(BtNode):
             RowLines(Header(stamp, self._frame), average.left, average.right),
         )
         n = int(self.get_input("points_per_line"))
-        cloud = self._filter.wall_cloud(n if n > 0 else None, robot)
+        near_end = self._near_planned_end()  # a wall whose last plants are missing ends there too
+        cloud = self._filter.wall_cloud(n if n > 0 else None, robot, ends_together=near_end)
         self._bus.publish(
             str(self.get_input("cloud_topic")), PointCloud2(Header(stamp, self._frame), cloud)
         )

@@ -28,7 +28,9 @@ robot knows of the field::
   headland (counted from the plan's row end, up to ``wall_overhang_m`` before the
   end of the walls seen); else the largest ρ that fits (two quarter arcs joined by a straight
   run along the headland); below ``min_arc_radius_m`` ρ = 0: the Jackal drives to E,
-  turns in place, crosses, turns in place and enters (skid steer, DESIGN.md §4).
+  turns in place, crosses, turns in place and enters (skid steer, DESIGN.md §4), E
+  then far enough out for pure pursuit's cut corner, but within the headland less the
+  overhang and the speed's overshoot.
 
 :func:`headland_turn` returns the poses; the goal updater adds the entry goal. After
 the last row no turn follows: :func:`last_row_exit_m` is its exit alone, so the robot
@@ -224,7 +226,7 @@ def turn_shape(
         width = spacing_m - offset
     if not width > 0.0:
         raise GoalComputationError(f"turn width must be > 0, got {width}")
-    ahead = _walls_end_ahead_m(end_ahead_m, plan)
+    ahead = trusted_walls_end_m(end_ahead_m, plan)
     exit_m = min(max_exit_m, ahead + cfg.clearance_m) if max_exit_m > 0.0 else 0.0
     beyond = exit_m - ahead  # where the turn starts, beyond the end of the walls seen
     radius = width / 2.0
@@ -235,6 +237,11 @@ def turn_shape(
             radius = 0.0
             corner = plan.half_width_m + cfg.lookahead_m(plan.speed_mps) / math.sqrt(2.0)
             beyond = max(beyond, cfg.clearance_m + corner)
+            # Where even that run-out leaves the headland, the crossing keeps the
+            # speed's overshoot and the overhang inside it (not the excursion margin),
+            # and never nearer the walls than the body's half width past the clearance.
+            room = max(limit + cfg.headland_margin_m, cfg.clearance_m + plan.half_width_m)
+            beyond = min(beyond, room)
             exit_m = ahead + beyond
     return TurnShape(exit_m, width, radius, beyond + radius)
 
@@ -248,7 +255,7 @@ def last_row_exit_m(end_ahead_m: float | None, plan: TurnPlan, max_exit_m: float
     turns' own margins (overhang, margin, the speed's overshoot). With no turn after
     it, a turn in place's longer run-out is not needed.
     """
-    ahead = _walls_end_ahead_m(end_ahead_m, plan)
+    ahead = trusted_walls_end_m(end_ahead_m, plan)
     beyond = plan.config.clearance_m
     limit = _headland_limit_m(plan)
     if limit is not None:
@@ -256,7 +263,7 @@ def last_row_exit_m(end_ahead_m: float | None, plan: TurnPlan, max_exit_m: float
     return max(0.0, min(max_exit_m, ahead + beyond))
 
 
-def _walls_end_ahead_m(end_ahead_m: float | None, plan: TurnPlan) -> float:
+def trusted_walls_end_m(end_ahead_m: float | None, plan: TurnPlan) -> float:
     """The end of the walls seen ahead (m), within 0 … ``row_end_ahead_max_m`` (0: unknown)."""
     if end_ahead_m is None:
         return 0.0

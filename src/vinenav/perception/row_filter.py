@@ -40,7 +40,7 @@ robot has driven beside in this row also reaches ``wall_flank_m`` behind the rob
 through a gap of missing plants the lines start at the first plants ahead, and a
 cloud from there would leave the gap beside the robot open to the planner, which
 takes the low-cost way out through it (docs/decisions.md, "The artificial wall
-flanks the robot").
+flanks the robot"); near its end the row's walls end together (``wall_ends``).
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ from vinenav.perception.line_fit import (
     signed_lateral_offset_m,
     signed_line_angle_rad,
 )
+from vinenav.perception.wall_ends import walls_end_together
 
 FloatArray = NDArray[np.float64]
 
@@ -369,20 +370,33 @@ class RowLinesFilter:
         )
 
     def wall_cloud(
-        self, n_points: int | None = None, robot_pose: Pose2D | None = None
+        self,
+        n_points: int | None = None,
+        robot_pose: Pose2D | None = None,
+        *,
+        ends_together: bool = False,
     ) -> FloatArray:
         """(k·n, 3) points: n equidistant points along each available averaged line
         (§3.2.2); with ``robot_pose`` (navigation frame) a wall the robot has stood
         beside in this row, once the row's corridor is sensed, reaches
-        ``wall_flank_m`` behind it."""
+        ``wall_flank_m`` behind it, and with ``ends_together`` (near the row's end)
+        both walls end as far ahead as the farther."""
         n = self.config.wall_cloud_points if n_points is None else n_points
         walls = [(w, ln) for w in (self._left, self._right) if (ln := w.average()) is not None]
         if n <= 0 or not walls:
             return np.zeros((0, 3))
+        extents = [
+            wall.extent_m(ln, robot_pose, self.config.wall_flank_m, self._corridor_m)
+            for wall, ln in walls
+        ]
+        corridor = self._corridor_m
+        if ends_together and robot_pose is not None and corridor:
+            forward = math.cos(robot_pose.yaw_rad) >= 0.0
+            lines, shortfall = [ln for _, ln in walls], corridor / 2
+            extents = walls_end_together(lines, extents, forward=forward, min_shortfall_m=shortfall)
         t = _unit_steps(n)
         out = np.zeros((n * len(walls), 3))
-        for k, (wall, ln) in enumerate(walls):  # at most two lines, vectorised along each
-            x0, x1 = wall.extent_m(ln, robot_pose, self.config.wall_flank_m, self._corridor_m)
+        for k, ((_, ln), (x0, x1)) in enumerate(zip(walls, extents, strict=True)):
             x = x0 + t * (x1 - x0)
             out[k * n : (k + 1) * n, 0] = x
             out[k * n : (k + 1) * n, 1] = ln.m * x + ln.q_m

@@ -55,7 +55,7 @@ def walls_end_together(
     (ax_a, ay_a), (ax_b, ay_b) = _unit(lines[0], forward), _unit(lines[1], forward)
     ux, uy = ax_a + ax_b, ay_a + ay_b
     norm = math.hypot(ux, uy)
-    if norm < 1e-9:  # lines at right angles in opposite senses: no common axis
+    if norm < 1e-9:  # both oriented along ±x, so only a guard against degenerate input
         return list(extents)
     ux, uy = ux / norm, uy / norm
 

@@ -180,21 +180,22 @@ class RowLinesNodeAction(BtNode):
             and not self._end.detected
         ):
             self._last_used_stamp_s = raw.header.stamp_s
-            view = self._headland(robot) if self._end.config.headland else None
+            view = self._headland(robot, near_end) if self._end.config.headland else None
             if self._end.update(raw, average, self._filter.samples, robot.x_m, view):
                 if self._end.event is not None:
                     self.events.append(self._end.event)
                 self.set_output("inrow", False)
         return Status.SUCCESS if average.valid else Status.RUNNING
 
-    def _headland(self, robot: Pose2D) -> HeadlandView | None:
-        """The latest scan's :class:`HeadlandView` (None without good walls, scan or TF)."""
+    def _headland(self, robot: Pose2D, near_end: bool) -> HeadlandView | None:
+        """The latest scan's :class:`HeadlandView` (None without good walls, scan or TF);
+        ``near_end``: within the plan's near-end window, where the shorter free run counts."""
         good = self._good
         if good is None:
             return None
         cfg = self._end.config
         hl = cfg.headland_test
-        free_m = hl.near_end_min_m if self._near_planned_end() else hl.headland_min_m
+        free_m = hl.near_end_min_m if near_end else hl.headland_min_m
         return latest_headland_view(
             self._bus,
             self._tf,

@@ -385,11 +385,8 @@ class RowLinesFilter:
         walls = [(w, ln) for w in (self._left, self._right) if (ln := w.average()) is not None]
         if n <= 0 or not walls:
             return np.zeros((0, 3))
-        extents = [
-            wall.extent_m(ln, robot_pose, self.config.wall_flank_m, self._corridor_m)
-            for wall, ln in walls
-        ]
-        corridor = self._corridor_m
+        flank, corridor = self.config.wall_flank_m, self._corridor_m
+        extents = [wall.extent_m(ln, robot_pose, flank, corridor) for wall, ln in walls]
         if ends_together and robot_pose is not None and corridor:
             forward = math.cos(robot_pose.yaw_rad) >= 0.0
             lines, shortfall = [ln for _, ln in walls], corridor / 2

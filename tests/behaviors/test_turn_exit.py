@@ -11,9 +11,12 @@ ahead of the robot (nearer than the lines' end), so the exit goal is 0.5 + clear
 From the lines alone, the end would be capped at row_end_ahead_max_m (0.6 m) and the
 turn would start at x = 18.95 m; without a scan that is what the planner falls back to.
 After the last row no turn follows: the one goal is that same exit, facing along the row.
+Near the plan's row end the node drops a raw line that reaches across that headland.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -21,12 +24,16 @@ import pytest
 from tests.perception.synthetic import point_scan
 from vinenav.behaviors import CustomGoalUpdaterAction, RowLinesNodeAction
 from vinenav.behaviors.turns import TurnConfig, TurnPlan
+from vinenav.behaviors.waypoints import GnssWaypoint, WaypointList
 from vinenav.bt import Blackboard, BtContext
 from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
+from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, PointCloud2, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
+from vinenav.perception import PerceptionConfig
+from vinenav.perception.config import EndOfRowConfig
 
 ROBOT_X_M = 18.0
 WALL_END_X_M = 18.3
@@ -175,3 +182,57 @@ def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> N
     for _ in node.tick():
         pass
     assert node.travelled_m == pytest.approx(1.0)
+
+
+def _right_wall_after_driving_up(row_length_m: float) -> RowLine:
+    """The averaged right wall once the robot has driven from x = 0 to its place at
+    x = 18 m, with the walls' lines in every scan, and then sees a line that leaves its
+    wall's last plant and runs 6° across the headland onto the next block (through
+    (18.3, −1.4), 6 m long: within the filter's gates, 0.03 m off at the robot)."""
+    clock, bus, tf = Clock(), Bus(), TfBuffer()
+    origin = GeodeticPoint(45.0, 7.6, 240.0)
+    ends = [enu_to_geodetic(origin, x, 0.0) for x in (0.0, row_length_m)]
+    plan = WaypointList(
+        tuple(
+            GnssWaypoint(1, k, p.latitude_deg, p.longitude_deg)
+            for k, p in zip(("start", "end"), ends, strict=True)
+        )  # type: ignore[arg-type]
+    )
+    bb = Blackboard()
+    bb.set("row_ends", 0)
+    node = RowLinesNodeAction()
+    node.bind(bb, {"frame_id": "local"})
+    perception = PerceptionConfig(end_of_row=EndOfRowConfig(near_x_end=False, headland=True))
+    node.setup(context=BtContext.of(clock, bus, tf, plan, perception, blackboard=bb))
+    tf.set_transform("map", "local", Pose2D(), 0.0)
+    tf.set_transform("base_link", "laser", Pose2D(), 0.0)
+    bus.publish("/scan", point_scan(_wall_points()))
+    for x in np.arange(0.0, ROBOT_X_M + 1e-9, 0.1):
+        clock.advance(0.1)
+        tf.set_transform("local", "base_link", Pose2D(float(x), 0.0, 0.0), clock.now_s)
+        far = min(float(x) + 6.0, WALL_END_X_M)
+        walls = (RowLine(0.0, 1.4, x - 2.0, far), RowLine(0.0, -1.4, x - 2.0, far))
+        bus.publish("/row_lines_raw", RowLines(Header(clock.now_s, "local"), *walls))
+        for _ in node.tick():
+            pass
+    m = math.tan(math.radians(6.0))
+    across = RowLine(m, -1.4 - m * WALL_END_X_M, 14.0, 20.0)
+    for _ in range(10):
+        clock.advance(0.1)
+        bus.publish("/row_lines_raw", RowLines(Header(clock.now_s, "local"), walls[0], across))
+        for _ in node.tick():
+            pass
+    right = bus.latest("/row_lines", RowLines)
+    assert right is not None
+    assert right.right is not None
+    return right.right
+
+
+def test_near_the_planned_end_a_line_across_the_headland_is_no_wall() -> None:
+    # Near the plan's row end (20 m: the robot is within the 3 m window) the headland
+    # view sees the right wall end 0.5 m ahead and 2.5 m of free ground: the line
+    # reaching 2 m past the end is dropped, and the wall stays along the row.
+    assert math.atan(_right_wall_after_driving_up(20.0).m) == pytest.approx(0.0, abs=1e-9)
+    # Far from it (a 40 m row) nothing is dropped: the gates take the line, and the
+    # averaged wall turns toward the next block.
+    assert math.degrees(math.atan(_right_wall_after_driving_up(40.0).m)) > 3.0

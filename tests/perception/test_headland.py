@@ -16,7 +16,14 @@ import pytest
 from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, RowLine, RowLines
 from vinenav.perception.config import HeadlandConfig
-from vinenav.perception.headland import WallAxes, headland_view, wall_axes
+from vinenav.perception.headland import (
+    HeadlandView,
+    WallAxes,
+    WallsEnd,
+    headland_view,
+    wall_axes,
+    walls_end,
+)
 
 CFG = HeadlandConfig()
 REACH_M = 0.6
@@ -142,3 +149,57 @@ def test_a_short_headland_before_an_aligned_block_needs_the_near_end_length() ->
     assert math.isinf(headland_view(x, y, axes, CFG, reach_m=REACH_M).end_m)
     near = headland_view(x, y, axes, CFG, reach_m=REACH_M, min_free_m=CFG.near_end_min_m)
     assert near.end_m == pytest.approx(0.5)
+
+
+def test_a_view_within_a_reach_keeps_only_the_nearer_ends() -> None:
+    view = HeadlandView(0.5, 3.0)
+    assert view.within(0.6) == HeadlandView(0.5, math.inf)
+    assert view.within(3.0) == view
+
+
+@pytest.mark.parametrize("axis_deg", [0.0, 80.0, -150.0])
+def test_a_row_line_reaching_across_the_free_ground_crosses_the_headland(axis_deg: float) -> None:
+    # The robot at (2, 1) of the navigation frame, the row running at axis_deg; its right
+    # wall ends 0.5 m ahead, free ground 1.25 m long beyond it, the left wall runs on.
+    a = math.radians(axis_deg)
+    ends = WallsEnd(Pose2D(2.0, 1.0, a), HeadlandView(math.inf, 0.5), free_m=1.25)
+
+    def line(from_m: float, to_m: float, across_m: float) -> RowLine:
+        """A line from ``from_m`` to ``to_m`` along the row, ``across_m`` to its left;
+        not vertical in the frame at these angles (y = m·x + q)."""
+        p = [
+            (
+                2.0 + s * math.cos(a) - across_m * math.sin(a),
+                1.0 + s * math.sin(a) + across_m * math.cos(a),
+            )
+            for s in (from_m, to_m)
+        ]
+        m = (p[1][1] - p[0][1]) / (p[1][0] - p[0][0])
+        xs = sorted((p[0][0], p[1][0]))
+        return RowLine(m, p[0][1] - m * p[0][0], xs[0], xs[1])
+
+    # hand-computed: 0.5 + 1.25 = 1.75 m ahead is where the free ground is known to end
+    assert not ends.crosses(line(-3.0, 1.7, -1.0), left=False)
+    assert ends.crosses(line(-3.0, 1.8, -1.0), left=False)
+    assert ends.crosses(line(-1.0, 6.0, -1.0), left=False)
+    # the left side does not end: its lines run on as far as they like
+    assert not ends.crosses(line(-1.0, 6.0, 1.0), left=True)
+    assert not ends.crosses(None, left=False)
+
+
+def test_walls_end_needs_both_sides_ending_ahead_and_both_walls() -> None:
+    lines = RowLines(
+        Header(0.0, "local"), RowLine(0.0, 1.4, -2.0, 4.0), RowLine(0.0, -1.4, -2.0, 4.0)
+    )
+    robot = Pose2D(0.0, 0.0, 0.1)
+    one_wall = RowLines(lines.header, lines.left, None)
+    assert walls_end(one_wall, robot, HeadlandView(0.5, 0.5), 1.25) is None
+    # one side's free stretch, or one from behind the robot, is a shadow, not a headland
+    # (a person in the row, 1 m ahead, hides the left walls from 1 m behind the robot)
+    for view in (HeadlandView(math.inf, math.inf), HeadlandView(0.5, math.inf)):
+        assert walls_end(lines, robot, view, 1.25) is None
+    assert walls_end(lines, robot, HeadlandView(-1.0, 1.25), 1.25) is None
+    ends = walls_end(lines, robot, HeadlandView(0.5, 0.75), 1.25)
+    assert ends is not None
+    # the axis runs along the walls (heading 0), not along the robot (0.1 rad)
+    assert ends.axis.yaw_rad == pytest.approx(0.0, abs=1e-12)

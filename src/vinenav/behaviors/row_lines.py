@@ -23,6 +23,15 @@ heading drifts and bends the chord; the wheels' distance holds) — a shorter fr
 stretch is a headland: a 2.5 m
 headland before an aligned block leaves 2.0 m of free ground, which two missing
 plants in a row also leave, so only there is the shorter test trusted.
+
+Near the planned row end the headland test also runs without ``detect_end`` (the
+baseline, the hybrid on GNSS), reading ``lines_reach_m`` ahead, and a raw line that
+reaches past its side's wall end by more than that free stretch never enters the
+filter (:class:`~vinenav.perception.headland.WallsEnd`): fitted from the row's last
+plants across the headland to an aligned block's walls, such a line passes the
+filter's gates on a curved row, turns the averaged wall, and the turn planned from it
+leaves the robot at the next row's entry heading across it (docs/decisions.md, "A row
+line never crosses the headland").
 """
 
 from __future__ import annotations
@@ -42,7 +51,13 @@ from vinenav.core.messages import Header, LaserScan, PointCloud2, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import EndOfRowDetector, EndOfRowEvent, PerceptionConfig, RowLinesFilter
 from vinenav.perception.config import HeadlandConfig
-from vinenav.perception.headland import HeadlandView, scan_headland_view, wall_axes
+from vinenav.perception.headland import (
+    HeadlandView,
+    WallsEnd,
+    scan_headland_view,
+    wall_axes,
+    walls_end,
+)
 
 
 def latest_headland_view(
@@ -120,6 +135,8 @@ class RowLinesNodeAction(BtNode):
         self._last_raw: RowLines | None = None
         self._last_used_stamp_s: float | None = None
         self._needs_end_reset = True
+        #: Where the last near-end headland view saw the walls end (None: not seen).
+        self._walls_end: WallsEnd | None = None
         #: m, path driven in ``map`` since ``row_ends`` last changed (the row's entry).
         self.travelled_m = 0.0
         self._travel: tuple[int | None, Pose2D] | None = None  # row_ends, robot in map
@@ -139,14 +156,14 @@ class RowLinesNodeAction(BtNode):
         gap = last is None or msg.header.stamp_s - last.header.stamp_s > self._gap_s
         if gap or self._frame_pose is None:
             self._filter.reset()
-            self._good = None
+            self._good, self._walls_end = None, None
             self._needs_end_reset = True
         elif frame_pose != self._frame_pose:  # the frame turned with the row: same row
             self._filter.reframe(self._frame_pose.inverse().compose(frame_pose))
-            self._good = None
+            self._good, self._walls_end = None, None
             self._needs_end_reset = True
         self._frame_pose = frame_pose
-        self._filter.update(msg, robot)
+        self._filter.update(self._short_of_headland(msg), robot)
         self._last_raw = msg
 
     def update(self) -> Status:
@@ -173,15 +190,21 @@ class RowLinesNodeAction(BtNode):
             str(self.get_input("cloud_topic")), PointCloud2(Header(stamp, self._frame), cloud)
         )
         raw = self._last_raw
+        detect = bool(self.get_input("detect_end"))
         if (
-            bool(self.get_input("detect_end"))
+            (detect or near_end)
             and raw is not None
             and raw.header.stamp_s != self._last_used_stamp_s
             and not self._end.detected
         ):
             self._last_used_stamp_s = raw.header.stamp_s
             view = self._headland(robot, near_end) if self._end.config.headland else None
-            if self._end.update(raw, average, self._filter.samples, robot.x_m, view):
+            if near_end and view is not None and self._good is not None:
+                free = self._end.config.headland_test.near_end_min_m
+                self._walls_end = walls_end(self._good, robot, view, free)
+            if view is not None:
+                view = view.within(self._end.config.x_end_threshold_m)
+            if detect and self._end.update(raw, average, self._filter.samples, robot.x_m, view):
                 if self._end.event is not None:
                     self.events.append(self._end.event)
                 self.set_output("inrow", False)
@@ -196,6 +219,9 @@ class RowLinesNodeAction(BtNode):
         cfg = self._end.config
         hl = cfg.headland_test
         free_m = hl.near_end_min_m if near_end else hl.headland_min_m
+        reach_m = (
+            max(hl.lines_reach_m, cfg.x_end_threshold_m) if near_end else cfg.x_end_threshold_m
+        )
         return latest_headland_view(
             self._bus,
             self._tf,
@@ -203,9 +229,23 @@ class RowLinesNodeAction(BtNode):
             good,
             robot,
             hl,
-            reach_m=cfg.x_end_threshold_m,
+            reach_m=reach_m,
             min_free_m=free_m,
         )
+
+    def _short_of_headland(self, msg: RowLines) -> RowLines:
+        """``msg`` without a line that reaches across the headland the last near-end
+        view saw (:meth:`WallsEnd.crosses`): fitted through the free ground to whatever
+        stands beyond, it would turn the row's averaged wall, and the headland turn
+        planned from it, toward the next block's walls."""
+        ends = self._walls_end
+        if ends is None:
+            return msg
+        left = None if ends.crosses(msg.left, left=True) else msg.left
+        right = None if ends.crosses(msg.right, left=False) else msg.right
+        if left is msg.left and right is msg.right:
+            return msg
+        return RowLines(msg.header, left, right)
 
     def _drive(self) -> None:
         """Add the robot's step in ``map`` since the last tick to ``travelled_m``;

@@ -144,6 +144,13 @@ class HeadlandConfig(ConfigModel):
         "one (canopy, jitter, a wall bending away on a curved row)",
     )
     behind_m: float = Field(1.0, ge=0.0, le=10.0, description="m, the bands start behind the robot")
+    lines_reach_m: float = Field(
+        6.0,
+        gt=0.0,
+        le=50.0,
+        description="m, near the end the walls' end is read this far ahead (the boxes' "
+        "reach): a row line past it, across free ground, is no wall of the row",
+    )
     scans: int = Field(
         3, ge=1, le=1000, description="consecutive scans the headland must be seen in"
     )

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vinenav.core.geometry import Pose2D, wrap_angle
-from vinenav.core.messages import LaserScan, RowLines
+from vinenav.core.messages import LaserScan, RowLine, RowLines
 from vinenav.perception.box_filter import valid_beams
 from vinenav.perception.config import HeadlandConfig
 from vinenav.perception.line_fit import signed_lateral_offset_m
@@ -74,6 +74,54 @@ class HeadlandView:
     def end_m(self) -> float:
         """Where both sides have ended: the farther of the two ends."""
         return max(self.left_end_m, self.right_end_m)
+
+    def within(self, reach_m: float) -> HeadlandView:
+        """The view with the ends farther than ``reach_m`` not ending (inf)."""
+        return HeadlandView(
+            self.left_end_m if self.left_end_m <= reach_m else math.inf,
+            self.right_end_m if self.right_end_m <= reach_m else math.inf,
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class WallsEnd:
+    """Where a :class:`HeadlandView` saw each side's wall end, fixed in the navigation
+    frame: ``axis`` is the robot's position then, heading along the row in the travel
+    direction; past a side's end lies free ground at least ``free_m`` long.
+
+    A row line of that side reaching more than ``free_m`` past its end was fitted
+    through the headland to whatever stands beyond (an aligned block's walls, 1.9 m
+    across in a 1.9 m row): it is no wall of this row (:meth:`crosses`).
+    """
+
+    axis: Pose2D
+    view: HeadlandView
+    free_m: float
+
+    def crosses(self, line: RowLine | None, *, left: bool) -> bool:
+        """True when ``line`` (the robot's ``left`` wall or its right one) reaches past
+        that side's end by more than the free run."""
+        end = self.view.left_end_m if left else self.view.right_end_m
+        if line is None or not math.isfinite(end):
+            return False
+        c, s = math.cos(self.axis.yaw_rad), math.sin(self.axis.yaw_rad)
+        reach = max(
+            (x - self.axis.x_m) * c + (line.m * x + line.q_m - self.axis.y_m) * s
+            for x in (line.x_min_m, line.x_max_m)
+        )
+        return reach > end + self.free_m
+
+
+def walls_end(lines: RowLines, robot: Pose2D, view: HeadlandView, free_m: float) -> WallsEnd | None:
+    """:class:`WallsEnd` of ``view``, seen by the robot at ``robot`` (navigation frame)
+    along the walls of ``lines``; None unless both sides end ahead of the robot (a
+    headland: free ground on both sides; one side's free stretch, or one starting
+    behind the robot, is a shadow — a person in the row hides the walls behind it)."""
+    axes = wall_axes(lines, robot)
+    ends = (view.left_end_m, view.right_end_m)
+    if axes is None or not (min(ends) > 0.0 and math.isfinite(max(ends))):
+        return None
+    return WallsEnd(Pose2D(robot.x_m, robot.y_m, robot.yaw_rad + axes.heading_rad), view, free_m)
 
 
 def wall_axes(lines: RowLines, robot: Pose2D) -> WallAxes | None:

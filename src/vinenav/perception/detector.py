@@ -117,12 +117,15 @@ class RowLineDetector:
         frame_id: str = "map",
         T_box_laser: Pose2D | None = None,
         prior: RowLines | None = None,
+        side_heading_rad: float | None = None,
     ) -> RowLines:
         """Row lines of one scan in the navigation frame ``frame_id``.
 
         The boxes live in ``base_link``: ``T_box_laser`` defaults to
         ``robot_pose_in_nav⁻¹ ∘ T_nav_laser``. A wall not found is None. ``prior``:
-        the averaged walls in the same frame, for the wall gate.
+        the averaged walls in the same frame, for the wall gate. ``side_heading_rad``:
+        the points and lines are put left or right of the line through the robot at
+        this heading (default the robot's own).
         """
         if T_box_laser is None:
             T_box_laser = robot_pose_in_nav.inverse().compose(T_nav_laser)
@@ -142,7 +145,12 @@ class RowLineDetector:
         self._last_nav = nav
         x, y = nav[0], nav[1]
         header = Header(scan.header.stamp_s, frame_id)
-        left = lateral_offsets_xy(x, y, robot_pose_in_nav) > 0.0
+        sides = (
+            robot_pose_in_nav
+            if side_heading_rad is None
+            else Pose2D(robot_pose_in_nav.x_m, robot_pose_in_nav.y_m, side_heading_rad)
+        )
+        left = lateral_offsets_xy(x, y, sides) > 0.0
         gate = self.config.wall_gate_m
         if gate > 0.0 and prior is not None and plausible_walls(prior, robot_pose_in_nav):
             keep = wall_gate(x, y, prior, gate)
@@ -165,7 +173,7 @@ class RowLineDetector:
             line = fit_line_xy(nav.compress(members, axis=1))
             if line is not None:
                 lines.append(line)
-        left_line, right_line = assign_sides(lines, robot_pose_in_nav)
+        left_line, right_line = assign_sides(lines, sides)
         walls = RowLines(header, left_line, right_line)
         parallel = self.config.filter.gate_slope_rad
         if (

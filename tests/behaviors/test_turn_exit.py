@@ -30,7 +30,7 @@ from vinenav.core.bus import Bus
 from vinenav.core.clock import Clock
 from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
 from vinenav.core.geometry import Pose2D
-from vinenav.core.messages import Header, PointCloud2, RowLine, RowLines
+from vinenav.core.messages import Header, LaserScan, PointCloud2, RowLine, RowLines
 from vinenav.core.tf import TfBuffer
 from vinenav.perception import PerceptionConfig
 from vinenav.perception.config import EndOfRowConfig
@@ -184,28 +184,37 @@ def test_the_row_lines_node_measures_the_path_driven_since_the_rows_entry() -> N
     assert node.travelled_m == pytest.approx(1.0)
 
 
-def _right_wall_after_driving_up(row_length_m: float) -> RowLine:
-    """The averaged right wall once the robot has driven from x = 0 to its place at
-    x = 18 m, with the walls' lines in every scan, and then sees a line that leaves its
-    wall's last plant and runs 6° across the headland onto the next block (through
-    (18.3, −1.4), 6 m long: within the filter's gates, 0.03 m off at the robot)."""
+def _near_end_node(
+    row_length_m: float, attrs: dict[str, str]
+) -> tuple[Clock, Bus, TfBuffer, Blackboard, RowLinesNodeAction]:
+    """A row-lines node in ``local`` (= map) on row 1 of a plan whose row runs from
+    x = 0 to ``row_length_m``, with the headland test on; the laser at base_link."""
     clock, bus, tf = Clock(), Bus(), TfBuffer()
     origin = GeodeticPoint(45.0, 7.6, 240.0)
     ends = [enu_to_geodetic(origin, x, 0.0) for x in (0.0, row_length_m)]
     plan = WaypointList(
         tuple(
-            GnssWaypoint(1, k, p.latitude_deg, p.longitude_deg)
+            GnssWaypoint(1, k, p.latitude_deg, p.longitude_deg)  # type: ignore[arg-type]
             for k, p in zip(("start", "end"), ends, strict=True)
-        )  # type: ignore[arg-type]
+        )
     )
     bb = Blackboard()
     bb.set("row_ends", 0)
     node = RowLinesNodeAction()
-    node.bind(bb, {"frame_id": "local"})
+    node.bind(bb, {"frame_id": "local", **attrs})
     perception = PerceptionConfig(end_of_row=EndOfRowConfig(near_x_end=False, headland=True))
     node.setup(context=BtContext.of(clock, bus, tf, plan, perception, blackboard=bb))
     tf.set_transform("map", "local", Pose2D(), 0.0)
     tf.set_transform("base_link", "laser", Pose2D(), 0.0)
+    return clock, bus, tf, bb, node
+
+
+def _right_wall_after_driving_up(row_length_m: float) -> RowLine:
+    """The averaged right wall once the robot has driven from x = 0 to its place at
+    x = 18 m, with the walls' lines in every scan, and then sees a line that leaves its
+    wall's last plant and runs 6° across the headland onto the next block (through
+    (18.3, −1.4), 6 m long: within the filter's gates, 0.03 m off at the robot)."""
+    clock, bus, tf, _bb, node = _near_end_node(row_length_m, {})
     bus.publish("/scan", point_scan(_wall_points()))
     for x in np.arange(0.0, ROBOT_X_M + 1e-9, 0.1):
         clock.advance(0.1)
@@ -236,3 +245,42 @@ def test_near_the_planned_end_a_line_across_the_headland_is_no_wall() -> None:
     # Far from it (a 40 m row) nothing is dropped: the gates take the line, and the
     # averaged wall turns toward the next block.
     assert math.degrees(math.atan(_right_wall_after_driving_up(40.0).m)) > 3.0
+
+
+def _end_detected(gap_from_m: float, gap_to_m: float) -> bool:
+    """Whether the node ends the row with the robot 2 m before a 20 m row's planned end
+    (inside the near-end window) and both sides' walls missing from ``gap_from_m`` to
+    ``gap_to_m`` along the row, relative to the robot, the walls going on beyond."""
+    clock, bus, tf, bb, node = _near_end_node(20.0, {"detect_end": "true"})
+
+    def scan_of(s: np.ndarray) -> LaserScan:
+        walls_xy = [np.column_stack([s, np.full(len(s), y)]) for y in (1.4, -1.4, 4.2, -4.2)]
+        return point_scan(np.concatenate(walls_xy))
+
+    s = np.arange(-6.0, 6.0, 0.1)
+    full, gapped = scan_of(s), scan_of(s[(s < gap_from_m) | (s > gap_to_m)])
+    walls = (RowLine(0.0, 1.4, -2.0, 6.0), RowLine(0.0, -1.4, -2.0, 6.0))
+    x = 0.0
+    while x < 18.0 + 1e-9:  # drive up to x = 18 m (the gap in the scans from 16 m on)
+        clock.advance(0.1)
+        tf.set_transform("local", "base_link", Pose2D(x, 0.0, 0.0), clock.now_s)
+        bus.publish("/scan", full if x < 16.0 else gapped)
+        bus.publish("/row_lines_raw", RowLines(Header(clock.now_s, "local"), *walls))
+        for _ in node.tick():
+            pass
+        x += 0.1
+    for _ in range(5):  # standing there, five more scans
+        clock.advance(0.1)
+        bus.publish("/row_lines_raw", RowLines(Header(clock.now_s, "local"), *walls))
+        for _ in node.tick():
+            pass
+    return bb.get("inrow", True) is False
+
+
+def test_near_the_planned_end_a_gap_met_beside_the_robot_is_no_headland() -> None:
+    # Both walls missing from 1 m behind to 0.6 m ahead (1.6 m: longer than the
+    # near-end 1.25 m, shorter than the 2 m test): the window opened beside the gap,
+    # the walls stand on ahead. The row goes on; the same free ground starting 0.3 m
+    # ahead of the robot is a headland there.
+    assert not _end_detected(-1.0, 0.6)
+    assert _end_detected(0.3, 1.9)

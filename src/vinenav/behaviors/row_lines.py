@@ -204,6 +204,10 @@ class RowLinesNodeAction(BtNode):
                 self._walls_end = walls_end(self._good, robot, view, free)
             if view is not None:
                 view = view.within(self._end.config.x_end_threshold_m)
+                if near_end and view.end_m <= 0.0:
+                    # the shorter near-end stretch, met beside the robot on both sides:
+                    # a gap the window's opening made long enough, not a headland ahead
+                    view = None
             if detect and self._end.update(raw, average, self._filter.samples, robot.x_m, view):
                 if self._end.event is not None:
                     self.events.append(self._end.event)

@@ -113,7 +113,10 @@ def _one_pool(run_fn: RunFunction, source: RunSource, jobs: int, add: SpecSink) 
                 spec = source.next_spec()
                 if spec is None:
                     break
-                futures[pool.submit(execute_run, run_fn, spec)] = spec
+                try:
+                    futures[pool.submit(execute_run, run_fn, spec)] = spec
+                except BrokenProcessPool:  # a worker died since the last wait: rerun alone
+                    broken.append(spec)
             if not futures:
                 break
             done, _ = wait(futures, return_when=FIRST_COMPLETED)

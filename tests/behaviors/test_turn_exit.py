@@ -12,6 +12,7 @@ From the lines alone, the end would be capped at row_end_ahead_max_m (0.6 m) and
 turn would start at x = 18.95 m; without a scan that is what the planner falls back to.
 After the last row no turn follows: the one goal is that same exit, facing along the row.
 Near the plan's row end the node drops a raw line that reaches across that headland.
+Seen in the scan, that block also narrows the turn: it keeps the body clear of it.
 """
 
 from __future__ import annotations
@@ -104,6 +105,17 @@ def test_lines_ending_nearer_than_the_scans_bin_boundary_are_used() -> None:
 
 def test_without_a_scan_the_lines_far_end_capped_at_the_end_test_reach_is_used() -> None:
     assert _exit_x_m(with_scan=False) == pytest.approx(ROBOT_X_M + 0.6 + 0.35)
+
+
+def test_the_turn_keeps_the_body_and_its_margins_short_of_the_block_it_sees() -> None:
+    # The half circle (0.35 + 1.4 m past the walls' end at 18.5 m) would reach 20.25 m,
+    # the body's side 20.47 m: 0.33 m from the block's first plant. Seen in the scan,
+    # the farthest goal keeps the half width, the margin and the overshoot short of it.
+    far_x_m = max(g.x_m for g in _goals(with_scan=True))
+    assert far_x_m == pytest.approx(NEXT_BLOCK_X_M - 0.2159 - 0.3 - 0.5 * 0.2)
+    bus = Bus()
+    bus.publish("/scan", point_scan(_wall_points()[_wall_points()[:, 0] < 1.0]))
+    assert max(g.x_m for g in _goals(with_scan=False, bus=bus)) == pytest.approx(20.25)
 
 
 @pytest.mark.parametrize(("with_scan", "exit_x_m"), [(True, 18.85), (False, 18.95)])

@@ -128,6 +128,44 @@ def test_no_room_for_an_arc_turns_in_place_at_both_corners() -> None:
     assert max(steps) <= CFG.goal_spacing_m + 1e-9
 
 
+@pytest.mark.parametrize("headland_m", [2.5, None])
+def test_a_block_standing_in_the_headland_narrows_the_turn_to_miss_it(
+    headland_m: float | None,
+) -> None:
+    # 2.8 m rows ending 0.5 m ahead; the aligned block's first canopy 2.0 m beyond the
+    # walls' end (a 2.5 m headland counted plant centre to plant centre): the half
+    # circle would reach 0.35 + 1.4 = 1.75 m, its side 1.97 m, into that canopy. The
+    # farthest point keeps the half width (0.2159), the margin (0.3) and the overshoot
+    # (0.1) short of it: 1.3841 m beyond the walls' end, a radius of 1.0341 m.
+    standing_m = END_AHEAD_M + 2.0
+    shape = turn_shape(
+        AXES,
+        turn_left=True,
+        end_ahead_m=END_AHEAD_M,
+        spacing_m=2.8,
+        plan=_plan(headland_m),
+        max_exit_m=1.0,
+        standing_ahead_m=standing_m,
+    )
+    assert shape.excursion_m == pytest.approx(2.0 - 0.2159 - 0.3 - 0.1)
+    assert shape.radius_m == pytest.approx(shape.excursion_m - CFG.clearance_m)
+    goals = headland_turn(ROBOT, AXES, shape, turn_left=True, arc_goals=6, goal_spacing_m=0.6)
+    assert max(g.x_m for g in goals) + 0.2159 < ROBOT.x_m + standing_m - 0.3
+    assert goals[-1].y_m == pytest.approx(2.8)
+    # nothing standing there (or far beyond the circle's reach): the half circle
+    for standing in (math.inf, END_AHEAD_M + 4.0):
+        free = turn_shape(
+            AXES,
+            turn_left=True,
+            end_ahead_m=END_AHEAD_M,
+            spacing_m=2.8,
+            plan=_plan(headland_m),
+            max_exit_m=1.0,
+            standing_ahead_m=standing,
+        )
+        assert free.radius_m == pytest.approx(1.4)
+
+
 def test_the_baseline_circle_starts_where_the_robot_is() -> None:
     shape = turn_shape(
         AXES, turn_left=True, end_ahead_m=0.3, spacing_m=2.8, plan=_plan(5.0), max_exit_m=0.0

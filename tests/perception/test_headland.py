@@ -21,6 +21,7 @@ from vinenav.perception.headland import (
     WallAxes,
     WallsEnd,
     headland_view,
+    standing_beyond_m,
     wall_axes,
     walls_end,
 )
@@ -203,3 +204,32 @@ def test_walls_end_needs_both_sides_ending_ahead_and_both_walls() -> None:
     assert ends is not None
     # the axis runs along the walls (heading 0), not along the robot (0.1 rad)
     assert ends.axis.yaw_rad == pytest.approx(0.0, abs=1e-12)
+
+
+def _standing(s: np.ndarray, v: np.ndarray, *, from_m: float = 0.5) -> float:
+    # a left turn's way: from the row centre to the next row's (2 × 1.4 m), ± 0.25 m
+    return standing_beyond_m(
+        s, v, CFG, from_m=from_m, reach_m=from_m + 4.0, band_m=(-0.25, 3.05), free_m=0.5
+    )
+
+
+def test_what_stands_beyond_the_headland_is_its_nearest_return() -> None:
+    # walls end at 0.3 m; the aligned block's first plants 2.5 m on, at s = 2.8 m
+    assert _standing(*_walls(0.3, resume_m=2.8)) == pytest.approx(2.8)
+
+
+def test_an_open_headland_has_nothing_standing_beyond() -> None:
+    assert math.isinf(_standing(*_walls(0.3)))
+
+
+def test_the_rows_last_plants_before_the_free_ground_are_not_beyond_it() -> None:
+    # the walls run on 0.3 m past where the search starts: still the row's own plants
+    s, v = _walls(0.8, resume_m=3.3)
+    assert _standing(s, v) == pytest.approx(3.3)
+
+
+def test_a_block_outside_the_turns_way_does_not_stand_in_it() -> None:
+    # only the right-hand walls (−1.4, −4.2 m) run on: a left turn never goes there
+    s, v = _walls(0.3, resume_m=2.8)
+    keep = (v < 0.0) | (s < 1.0)
+    assert math.isinf(_standing(s[keep], v[keep]))

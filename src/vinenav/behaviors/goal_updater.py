@@ -52,9 +52,10 @@ from vinenav.bt.node import BtNode, Status
 from vinenav.bt.ports import Port, input_port, output_port
 from vinenav.core.bus import Bus
 from vinenav.core.geometry import Pose2D, wrap_angle
-from vinenav.core.messages import Header, PointCloud2, PoseStamped, RowLines
+from vinenav.core.messages import Header, LaserScan, PointCloud2, PoseStamped, RowLines
 from vinenav.core.tf import TfBuffer, TfError
 from vinenav.perception import PerceptionConfig
+from vinenav.perception.headland import scan_points_xy, standing_beyond_m
 
 
 def _well_conditioned(lines: RowLines) -> bool:
@@ -82,7 +83,8 @@ class CustomGoalUpdaterAction(BtNode):
         row_ends (in, int, default ``{row_ends}``): row ends detected so far; the
             k-th turn goes to the first side for odd k, the other for even k.
         scan_topic (in, str, default ``/scan``): with a TurnPlan, where the walls end
-            is read from this scan (the headland test, :func:`wall_end_m`).
+            is read from this scan (the headland test, :func:`wall_end_m`), and what
+            stands beyond the headland in the turn's way (:meth:`_standing_ahead_m`).
         last_row (in, bool, default false): end row only: the last row's end, one goal
             along the row, ``exit_distance_m`` ahead at most (with a TurnPlan the
             turn's exit: just past the end of the walls seen; without, exactly).
@@ -207,6 +209,9 @@ class CustomGoalUpdaterAction(BtNode):
             spacing_m=plan_spacing_m(self._plan, turn),
             plan=plan,
             max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
+            standing_ahead_m=self._standing_ahead_m(
+                robot, axes, trusted_walls_end_m(end_ahead, plan), left
+            ),
         )
         self.last_turn = shape
         poses = headland_turn(
@@ -223,6 +228,44 @@ class CustomGoalUpdaterAction(BtNode):
             c, s = math.cos(last.yaw_rad), math.sin(last.yaw_rad)
             poses.append(Pose2D(last.x_m + entry * c, last.y_m + entry * s, last.yaw_rad))
         return poses
+
+    def _standing_ahead_m(
+        self, robot: Pose2D, axes: RowAxes, walls_end_m: float, turn_left: bool
+    ) -> float:
+        """How far ahead (m) the latest scan shows something standing beyond the
+        headland's free ground, across the turn's way: from the robot's row centre to
+        the next row's (two distances to the turn side's wall), widened by the body's
+        half width on both sides; inf without a scan or its TF.
+
+        It looks as far as any turn reaches: the exit's clearance, a radius of at most
+        the corridor, and the body. The free ground must be at least as long as the
+        body is wide, or it is still the row's last plants.
+        """
+        plan = self._turns
+        assert plan is not None
+        scan = self._bus.latest(str(self.get_input("scan_topic")), LaserScan)
+        if scan is None:
+            return math.inf
+        try:
+            laser = self._tf.lookup(str(self.get_input("frame_id")), scan.header.frame_id)
+        except TfError:
+            return math.inf
+        xy = scan_points_xy(scan, laser)
+        (ux, uy), (nx, ny) = axes.u, axes.n
+        dx, dy = xy[0] - robot.x_m, xy[1] - robot.y_m
+        half = plan.half_width_m
+        d_turn = axes.d0_m if turn_left else axes.d1_m
+        band = (-half, 2.0 * d_turn + half) if turn_left else (-2.0 * d_turn - half, half)
+        corridor = axes.d0_m + axes.d1_m
+        return standing_beyond_m(
+            dx * ux + dy * uy,
+            dx * nx + dy * ny,
+            self._headland.headland_test,
+            from_m=walls_end_m,
+            reach_m=walls_end_m + plan.config.clearance_m + corridor + half,
+            band_m=band,
+            free_m=2.0 * half,
+        )
 
     def _cut_walls(self, frame: str, robot: Pose2D, axes: RowAxes, end_ahead_m: float) -> None:
         """Republish the row's last wall cloud without its points beyond the walls' end.

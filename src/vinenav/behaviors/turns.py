@@ -26,8 +26,11 @@ robot knows of the field::
 - **Arc radius ρ**: D/2 (the thesis' half circle) when ``clearance + D/2`` plus the
   speed's overshoot ``speed · overshoot_s`` stays ``headland_margin_m`` inside the
   headland (counted from the plan's row end, up to ``wall_overhang_m`` before the
-  end of the walls seen); else the largest ρ that fits (two quarter arcs joined by a straight
-  run along the headland); below ``min_arc_radius_m`` ρ = 0: the Jackal drives to E,
+  end of the walls seen) and, where the scan shows something standing in the
+  headland (an aligned block's first canopy, the field's headland being counted plant
+  to plant), the body's half width and that margin short of it; else the largest ρ
+  that fits (two quarter arcs joined by a straight run along the headland); below
+  ``min_arc_radius_m`` ρ = 0: the Jackal drives to E,
   turns in place, crosses, turns in place and enters (skid steer, DESIGN.md §4), E
   then far enough out for pure pursuit's cut corner, but within the headland less the
   overhang and the speed's overshoot.
@@ -209,8 +212,14 @@ def turn_shape(
     spacing_m: float | None,
     plan: TurnPlan,
     max_exit_m: float,
+    standing_ahead_m: float = math.inf,
 ) -> TurnShape:
     """Exit, width and radius of the turn (see the module docstring).
+
+    ``standing_ahead_m``: how far ahead the scan shows something standing beyond the
+    headland's free ground in the turn's way (an aligned block's first canopy,
+    :func:`~vinenav.perception.headland.standing_beyond_m`): the turn keeps the body's
+    half width, the margin and the speed's overshoot short of it, as of the headland.
 
     ``max_exit_m`` is the tree's exit distance (0: the turn starts where the robot is,
     the baseline's circle); a turn in place starts far enough beyond the row end for
@@ -231,6 +240,10 @@ def turn_shape(
     beyond = exit_m - ahead  # where the turn starts, beyond the end of the walls seen
     radius = width / 2.0
     limit = _headland_limit_m(plan)
+    if math.isfinite(standing_ahead_m):
+        overshoot = plan.speed_mps * cfg.overshoot_s
+        sensed = standing_ahead_m - ahead - plan.half_width_m - cfg.headland_margin_m - overshoot
+        limit = sensed if limit is None else min(limit, sensed)
     if limit is not None and beyond + radius > limit:
         radius = max(limit - beyond, 0.0)
         if radius < cfg.min_arc_radius_m:

@@ -199,6 +199,52 @@ def headland_view(
     return HeadlandView(ends[0], ends[1])
 
 
+def standing_beyond_m(
+    along_m: FloatArray,
+    across_m: FloatArray,
+    cfg: HeadlandConfig,
+    *,
+    from_m: float,
+    reach_m: float,
+    band_m: tuple[float, float],
+    free_m: float,
+) -> float:
+    """Along-row distance (m) to the first thing standing beyond the headland's free
+    ground: an aligned block's first canopy, a person in the headland (inf: nothing
+    within ``reach_m``).
+
+    ``along_m``/``across_m`` are scan points in the row's axes at the robot (+ ahead,
+    + left); only those across within ``band_m`` count. From ``from_m`` (where the
+    walls end) the points are binned as :func:`headland_view`'s; past the first run of
+    free bins ``free_m`` long (ground the robot could stand on: a shorter gap is still
+    the row's last plants), the first occupied bin holds what stands beyond, and its
+    nearest point is returned.
+    """
+    n_bins = math.ceil((reach_m - from_m) / cfg.bin_m)
+    if n_bins <= 0:
+        return math.inf
+    idx = np.floor((along_m - from_m) / cfg.bin_m).astype(np.int64)
+    keep = (idx >= 0) & (idx < n_bins) & (across_m >= band_m[0]) & (across_m <= band_m[1])
+    occupied = np.bincount(idx[keep], minlength=n_bins) >= cfg.min_bin_points
+    free_start = _first_free_run_m(occupied, max(1, math.ceil(free_m / cfg.bin_m)), 0.0, 1.0)
+    if not math.isfinite(free_start):
+        return math.inf
+    beyond = np.flatnonzero(occupied[int(free_start) :])
+    if len(beyond) == 0:
+        return math.inf
+    first = int(free_start) + int(beyond[0])
+    return float(along_m[keep][idx[keep] == first].min())
+
+
+def scan_points_xy(scan: LaserScan, pose: Pose2D) -> FloatArray:
+    """(2, N) points of the valid beams of ``scan`` in the frame where its own frame
+    sits at ``pose``."""
+    valid = valid_beams(scan)
+    angles = scan.angles_rad()[valid]
+    ranges = scan.ranges[valid]
+    return transform_xy(pose, ranges * np.cos(angles), ranges * np.sin(angles))
+
+
 def scan_headland_view(
     scan: LaserScan,
     base_laser: Pose2D,
@@ -210,8 +256,5 @@ def scan_headland_view(
 ) -> HeadlandView:
     """:func:`headland_view` of a LaserScan whose frame sits at ``base_laser`` in the
     robot's frame (the valid beams only)."""
-    valid = valid_beams(scan)
-    angles = scan.angles_rad()[valid]
-    ranges = scan.ranges[valid]
-    xy = transform_xy(base_laser, ranges * np.cos(angles), ranges * np.sin(angles))
+    xy = scan_points_xy(scan, base_laser)
     return headland_view(xy[0], xy[1], axes, cfg, reach_m=reach_m, min_free_m=min_free_m)

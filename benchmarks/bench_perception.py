@@ -23,19 +23,27 @@ from vinenav.perception import (
     scan_to_points,
 )
 from vinenav.sim.simulator import Simulator
-from vinenav.world.model import load_world
+from vinenav.world.model import World, load_world
 
 
-def _scans(n: int) -> list[tuple[LaserScan, Pose2D, Pose2D]]:
-    """n consecutive scans along row 1 with (scan, T_map_laser, robot pose)."""
+def _scans(n: int, curvature_1pm: float = 0.0) -> list[tuple[LaserScan, Pose2D, Pose2D]]:
+    """n consecutive scans along row 1 of the thesis world (bent to ``curvature_1pm``),
+    on its centre line 0.1 m to the left, with (scan, T_map_laser, robot pose)."""
     world = load_world()
+    if curvature_1pm:
+        vineyard = world.config.vineyard.model_copy(update={"curvature_1pm": curvature_1pm})
+        world = World.from_config(world.config.model_copy(update={"vineyard": vineyard}))
     bus, tf, clock = Bus(), TfBuffer(), Clock()
     ex = Executor(clock)
     sim = Simulator(world, bus, tf, clock, seed=0, tf_mode="ground_truth")
     sim.attach(ex)
+    row_v_m = world.row(1).v_m
     out: list[tuple[LaserScan, Pose2D, Pose2D]] = []
     for k in range(n):
-        sim.ground_truth = Pose2D(3.0 + 0.05 * k, 0.1, 0.0)
+        s_m = 3.0 + 0.05 * k
+        xy = world.frame.to_map(s_m, row_v_m + 0.1)[0]
+        yaw = float(world.frame.heading_at(s_m))
+        sim.ground_truth = Pose2D(float(xy[0]), float(xy[1]), yaw)
         sim.publish_scan(clock.now_s)
         scan = bus.latest("/scan", LaserScan)
         assert scan is not None
@@ -43,9 +51,8 @@ def _scans(n: int) -> list[tuple[LaserScan, Pose2D, Pose2D]]:
     return out
 
 
-def main() -> None:
-    """Print the per-scan timings against the issue's targets."""
-    scans = _scans(100)
+def _pipeline_ms(scans: list[tuple[LaserScan, Pose2D, Pose2D]]) -> float:
+    """Median ms of detect + filter per scan, over consecutive scans (EM warm starts)."""
     detector = RowLineDetector()
     filt = RowLinesFilter(detector.config.filter)
     cycle = itertools.cycle(scans)
@@ -55,12 +62,20 @@ def main() -> None:
         lines = detector.detect(scan, T_map_laser, pose)
         filt.update(lines, pose)
 
+    return median_s(pipeline, repeat=500) * 1e3
+
+
+def main() -> None:
+    """Print the per-scan timings against the issue's targets."""
+    scans = _scans(100)
+    report("perception: whole pipeline per scan (median)", _pipeline_ms(scans), "ms", "≤ 1 ms")
     report(
-        "perception: whole pipeline per scan (median)",
-        median_s(pipeline, repeat=500) * 1e3,
+        "perception: whole pipeline per scan, rows curved 0.05 1/m (R = 20 m)",
+        _pipeline_ms(_scans(100, curvature_1pm=0.05)),
         "ms",
         "≤ 1 ms",
     )
+    detector = RowLineDetector()
 
     scan, T_map_laser, pose = scans[50]
     boxes = detector.config.boxes

@@ -18,6 +18,7 @@ from vinenav.behaviors.goals import RowAxes
 from vinenav.behaviors.turns import (
     TurnConfig,
     TurnPlan,
+    TurnShape,
     headland_turn,
     last_row_exit_m,
     plan_spacing_m,
@@ -128,25 +129,29 @@ def test_no_room_for_an_arc_turns_in_place_at_both_corners() -> None:
     assert max(steps) <= CFG.goal_spacing_m + 1e-9
 
 
-@pytest.mark.parametrize("headland_m", [2.5, None])
-def test_a_block_standing_in_the_headland_narrows_the_turn_to_miss_it(
-    headland_m: float | None,
-) -> None:
-    # 2.8 m rows ending 0.5 m ahead; the aligned block's first canopy 2.0 m beyond the
-    # walls' end (a 2.5 m headland counted plant centre to plant centre): the half
-    # circle would reach 0.35 + 1.4 = 1.75 m, its side 1.97 m, into that canopy. The
-    # farthest point keeps the half width (0.2159), the margin (0.3) and the overshoot
-    # (0.1) short of it: 1.3841 m beyond the walls' end, a radius of 1.0341 m.
-    standing_m = END_AHEAD_M + 2.0
-    shape = turn_shape(
+def _beside_block(headland_m: float | None, standing_ahead_m: float) -> TurnShape:
+    """A left turn of a 2.8 m row whose walls end 0.5 m ahead, with something seen
+    standing ``standing_ahead_m`` ahead."""
+    return turn_shape(
         AXES,
         turn_left=True,
         end_ahead_m=END_AHEAD_M,
         spacing_m=2.8,
         plan=_plan(headland_m),
         max_exit_m=1.0,
-        standing_ahead_m=standing_m,
+        standing_ahead_m=standing_ahead_m,
     )
+
+
+def test_a_block_standing_in_the_headland_narrows_the_turn_to_miss_it() -> None:
+    headland_m = 2.5
+    # 2.8 m rows ending 0.5 m ahead; the aligned block's first canopy 2.0 m beyond the
+    # walls' end (a 2.5 m headland counted plant centre to plant centre): the half
+    # circle would reach 0.35 + 1.4 = 1.75 m, its side 1.97 m, into that canopy. The
+    # farthest point keeps the half width (0.2159), the margin (0.3) and the overshoot
+    # (0.1) short of it: 1.3841 m beyond the walls' end, a radius of 1.0341 m.
+    standing_m = END_AHEAD_M + 2.0
+    shape = _beside_block(headland_m, standing_m)
     assert shape.excursion_m == pytest.approx(2.0 - 0.2159 - 0.3 - 0.1)
     assert shape.radius_m == pytest.approx(shape.excursion_m - CFG.clearance_m)
     goals = headland_turn(ROBOT, AXES, shape, turn_left=True, arc_goals=6, goal_spacing_m=0.6)
@@ -154,16 +159,19 @@ def test_a_block_standing_in_the_headland_narrows_the_turn_to_miss_it(
     assert goals[-1].y_m == pytest.approx(2.8)
     # nothing standing there (or far beyond the circle's reach): the half circle
     for standing in (math.inf, END_AHEAD_M + 4.0):
-        free = turn_shape(
-            AXES,
-            turn_left=True,
-            end_ahead_m=END_AHEAD_M,
-            spacing_m=2.8,
-            plan=_plan(headland_m),
-            max_exit_m=1.0,
-            standing_ahead_m=standing,
-        )
-        assert free.radius_m == pytest.approx(1.4)
+        assert _beside_block(headland_m, standing).radius_m == pytest.approx(1.4)
+
+
+@pytest.mark.parametrize("headland_m", [3.9, None])
+def test_plants_nearer_than_the_headland_allows_do_not_shape_the_turn(
+    headland_m: float | None,
+) -> None:
+    # Plants 1.3 m past the walls' end in a 3.9 m headland: nearer than the next block
+    # can stand (3.9 − 2 × 0.25 canopy − 0.3 margin = 3.1 m), so the walls have not
+    # ended there (a gap on both sides). Fitting the turn into that gap would turn it
+    # in place through the gap into the next row; the half circle is kept (it meets
+    # the row's plants and the controller stops). Unknown headland: likewise.
+    assert _beside_block(headland_m, END_AHEAD_M + 1.3).radius_m == pytest.approx(1.4)
 
 
 def test_the_baseline_circle_starts_where_the_robot_is() -> None:

@@ -26,9 +26,9 @@ robot knows of the field::
 - **Arc radius ρ**: D/2 (the thesis' half circle) when ``clearance + D/2`` plus the
   speed's overshoot ``speed · overshoot_s`` stays ``headland_margin_m`` inside the
   headland (counted from the plan's row end, up to ``wall_overhang_m`` before the
-  end of the walls seen) and, where the scan shows something standing in the
-  headland (an aligned block's first canopy, the field's headland being counted plant
-  to plant), the body's half width and that margin short of it; else the largest ρ
+  end of the walls seen) and, where the scan shows the next block's first canopy
+  standing at the headland's far side (the field's headland is counted plant to
+  plant), the body's half width and that margin short of it; else the largest ρ
   that fits (two quarter arcs joined by a straight run along the headland); below
   ``min_arc_radius_m`` ρ = 0: the Jackal drives to E,
   turns in place, crosses, turns in place and enters (skid steer, DESIGN.md §4), E
@@ -218,8 +218,9 @@ def turn_shape(
 
     ``standing_ahead_m``: how far ahead the scan shows something standing beyond the
     headland's free ground in the turn's way (an aligned block's first canopy,
-    :func:`~vinenav.perception.headland.standing_beyond_m`): the turn keeps the body's
-    half width, the margin and the speed's overshoot short of it, as of the headland.
+    :func:`~vinenav.perception.headland.standing_beyond_m`): where that is the next
+    block (:func:`_is_next_block`), the turn keeps the body's half width, the margin
+    and the speed's overshoot short of it, as of the headland's edge.
 
     ``max_exit_m`` is the tree's exit distance (0: the turn starts where the robot is,
     the baseline's circle); a turn in place starts far enough beyond the row end for
@@ -240,10 +241,10 @@ def turn_shape(
     beyond = exit_m - ahead  # where the turn starts, beyond the end of the walls seen
     radius = width / 2.0
     limit = _headland_limit_m(plan)
-    if math.isfinite(standing_ahead_m):
+    if limit is not None and _is_next_block(standing_ahead_m - ahead, plan):
         overshoot = plan.speed_mps * cfg.overshoot_s
         sensed = standing_ahead_m - ahead - plan.half_width_m - cfg.headland_margin_m - overshoot
-        limit = sensed if limit is None else min(limit, sensed)
+        limit = min(limit, sensed)
     if limit is not None and beyond + radius > limit:
         radius = max(limit - beyond, 0.0)
         if radius < cfg.min_arc_radius_m:
@@ -281,6 +282,20 @@ def trusted_walls_end_m(end_ahead_m: float | None, plan: TurnPlan) -> float:
     if end_ahead_m is None:
         return 0.0
     return min(max(end_ahead_m, 0.0), plan.config.row_end_ahead_max_m)
+
+
+def _is_next_block(free_m: float, plan: TurnPlan) -> bool:
+    """True when what the scan shows standing ``free_m`` past the walls' end is where
+    the next block stands: at the field's headland, counted plant to plant, less the
+    canopy on both sides (``wall_overhang_m`` each) and the margin. Nearer, the walls
+    have not ended (a gap of missing plants on both sides read as the headland): the
+    turn is not fitted into that gap, so that it meets the row's own plants and the
+    controller stops, rather than turning in place through the gap into the next row.
+    """
+    if plan.headland_m is None or not math.isfinite(free_m):
+        return False
+    cfg = plan.config
+    return free_m >= plan.headland_m - 2.0 * cfg.wall_overhang_m - cfg.headland_margin_m
 
 
 def _headland_limit_m(plan: TurnPlan) -> float | None:

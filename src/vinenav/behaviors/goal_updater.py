@@ -199,8 +199,8 @@ class CustomGoalUpdaterAction(BtNode):
         left = turn_is_left(turn, first_turn_left=first_left)
         extra = bool(self.get_input("extra_goals"))
         end_ahead = self._walls_end_m(lines, robot, axes, plan)
+        trusted = trusted_walls_end_m(end_ahead, plan)
         if end_ahead is not None:  # the turn takes the walls to end there
-            trusted = trusted_walls_end_m(end_ahead, plan)
             self._cut_walls(lines.header.frame_id, robot, axes, trusted)
         shape = turn_shape(
             axes,
@@ -209,9 +209,7 @@ class CustomGoalUpdaterAction(BtNode):
             spacing_m=plan_spacing_m(self._plan, turn),
             plan=plan,
             max_exit_m=float(self.get_input("exit_distance_m")) if extra else 0.0,
-            standing_ahead_m=self._standing_ahead_m(
-                robot, axes, trusted_walls_end_m(end_ahead, plan), left
-            ),
+            standing_ahead_m=self._standing_ahead_m(robot, axes, trusted, left),
         )
         self.last_turn = shape
         poses = headland_turn(

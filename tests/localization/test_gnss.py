@@ -13,6 +13,7 @@ from vinenav.core.geodesy import (
     EARTH_RADIUS_M,
     GeodeticPoint,
     enu_to_geodetic,
+    enu_to_geodetic_many,
     haversine_many_m,
     step_geodetic,
 )
@@ -56,6 +57,21 @@ def test_a_small_step_lands_within_2mm_of_the_geodesic(latitude_deg: float) -> N
             miss = haversine_m(p.latitude_deg, p.longitude_deg, ref["lat2"], ref["lon2"])
             assert miss <= 2e-3 * distance_m / 100.0 + 1e-6, (distance_m, azimuth_deg)
             assert p.altitude_m == origin.altitude_m
+
+
+def test_many_points_convert_as_one_at_a_time() -> None:
+    origin = GeodeticPoint(45.0628, 7.6616, 240.0)
+    east = np.array([0.0, 12.5, -300.25, 1e-3])
+    north = np.array([0.0, -7.0, 180.0, 2500.0])
+    many = enu_to_geodetic_many(origin, east, north)
+    assert many == [
+        enu_to_geodetic(origin, float(e), float(n)) for e, n in zip(east, north, strict=True)
+    ]
+    # 100 m north is about 0.0009 degrees of latitude (1 degree ≈ 111.1 km here)
+    assert enu_to_geodetic_many(origin, np.array([0.0]), np.array([100.0]))[0].latitude_deg == (
+        pytest.approx(45.0628 + 100.0 / 111_143.0, abs=2e-6)
+    )
+    assert enu_to_geodetic_many(origin, np.zeros(0), np.zeros(0)) == []
 
 
 def test_haversine_agrees_with_pymap3d_and_vectorised_form() -> None:

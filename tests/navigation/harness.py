@@ -13,7 +13,6 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Header, PointCloud2, PoseStamped
 from vinenav.core.tf import TfBuffer
 from vinenav.navigation import GoalHandle, Navigator, NavigatorConfig
-from vinenav.sim.collision import FootprintChecker
 from vinenav.sim.simulator import Simulator
 from vinenav.world.config import WorldConfig
 from vinenav.world.model import World
@@ -44,12 +43,7 @@ class Rig:
 
     def replace_world(self, config: WorldConfig) -> None:
         """Swap the world under the running sim (obstacles removed or added)."""
-        world = World.from_config(config)
-        self.sim.world = world
-        robot = self.sim.config.robot
-        self.sim._footprint = FootprintChecker(  # test-only: the sim has no public setter
-            world.circles, robot.footprint_length_m, robot.footprint_width_m
-        )
+        self.sim.replace_world(World.from_config(config))
 
 
 def make_rig(world_config: WorldConfig, *, nav_config: NavigatorConfig | None = None) -> Rig:

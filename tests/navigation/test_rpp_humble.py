@@ -140,3 +140,12 @@ def test_follow_path_fails_when_no_pose_lies_in_the_local_costmap() -> None:
         control_duration_s=CONTROL_DURATION_S,
     )
     assert cmd.linear_x_mps > 0.0
+
+
+def test_a_dense_plan_is_cut_at_its_first_pose_outside_the_costmap() -> None:
+    # poses every 0.01 m: pose k is 0.01·k + 0.1 m from the robot, the first beyond
+    # the costmap's 10 m half side is k = 991, far past the first few hundred poses
+    dense = generate_path(0.01, ("straight", 30.0), ("arc", math.pi), ("straight", 30.0))
+    local = _transform(dense, (-0.1, 0.0), 20.0, 1.0)
+    assert len(local) == 991
+    assert local[-1, 0] == pytest.approx(9.9 + 0.1, abs=1e-9)

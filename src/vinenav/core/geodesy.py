@@ -64,6 +64,26 @@ def enu_to_geodetic(origin: GeodeticPoint, east_m: float, north_m: float) -> Geo
     return GeodeticPoint(float(lat), float(lon), float(alt))
 
 
+def enu_to_geodetic_many(
+    origin: GeodeticPoint, east_m: np.ndarray, north_m: np.ndarray
+) -> list[GeodeticPoint]:
+    """:func:`enu_to_geodetic` of many map points at once (the same numbers, in one
+    vectorised pymap3d call instead of one per point)."""
+    east = np.asarray(east_m, dtype=np.float64)
+    lat, lon, alt = pymap3d.enu2geodetic(
+        east,
+        np.asarray(north_m, dtype=np.float64),
+        np.zeros_like(east),
+        origin.latitude_deg,
+        origin.longitude_deg,
+        origin.altitude_m,
+    )
+    return [
+        GeodeticPoint(float(a), float(b), float(c))
+        for a, b, c in zip(np.atleast_1d(lat), np.atleast_1d(lon), np.atleast_1d(alt), strict=True)
+    ]
+
+
 def step_geodetic(point: GeodeticPoint, east_m: float, north_m: float) -> GeodeticPoint:
     """The WGS84 position ``east_m``, ``north_m`` from ``point``, for steps of metres.
 

@@ -73,25 +73,28 @@ def scan_clear_cells(
     fy = (origin_xy[1] - grid_origin_xy[1] + d[:, 1] * start_m) / resolution_m
     # In blocks of rays: a whole scan's (rays × samples) float64 grid is ~170 KiB, over
     # glibc's 128 KiB mmap threshold, so each temporary would be fresh pages mapped and
-    # faulted in on every call; a block's fit in the heap. The cells come out in the
-    # same order as from one whole-scan pass.
+    # faulted in on every call; a block's fit in the heap. As few blocks as fit: each
+    # costs a dozen numpy calls. The cells come out in the same order as from one
+    # whole-scan pass.
+    rays = max(1, _BLOCK_BYTES // (8 * n_samples))
     blocks = [
         _block_cells(
-            fx[i : i + _RAYS_PER_BLOCK],
-            fy[i : i + _RAYS_PER_BLOCK],
-            d[i : i + _RAYS_PER_BLOCK],
+            fx[i : i + rays],
+            fy[i : i + rays],
+            d[i : i + rays],
             k,
-            along_m < length[i : i + _RAYS_PER_BLOCK, None],
+            along_m < length[i : i + rays, None],
             shape,
         )
-        for i in range(0, len(d), _RAYS_PER_BLOCK)
+        for i in range(0, len(d), rays)
     ]
     out: IntArray = np.concatenate(blocks).astype(np.intp)
     return out
 
 
-#: Rays per block of :func:`scan_clear_cells`: 64 × 60 samples × 8 bytes = 30 KiB.
-_RAYS_PER_BLOCK = 64
+#: Bytes of one float64 temporary of a block of :func:`scan_clear_cells`, under glibc's
+#: 128 KiB mmap threshold: 204 rays of 60 samples (a 3 m ray-trace at 0.05 m).
+_BLOCK_BYTES = 96 * 1024
 
 
 def _block_cells(

@@ -217,12 +217,28 @@ def transform_global_plan(
     if len(path) == 0:
         raise ControllerError(ControllerErrorCode.INVALID_PATH, "Received plan with zero length")
     pruned, _ = prune_path(path, robot, search_dist_m)
-    d = np.hypot(pruned[:, 0] - robot.x_m, pruned[:, 1] - robot.y_m)
-    outside = np.flatnonzero(d > max_extent_m)
-    end = int(outside[0]) if len(outside) else len(pruned)
+    end = _first_farther(pruned, robot, max_extent_m)
     if end == 0:
         raise ControllerError(ControllerErrorCode.INVALID_PATH, "Resulting plan has 0 poses in it.")
     return pruned, to_robot_frame(pruned[:end], robot)
+
+
+def _first_farther(path: FloatArray, robot: Pose2D, distance_m: float) -> int:
+    """Index of the first pose farther than ``distance_m`` from the robot (len if none).
+
+    Read in growing prefixes: a long plan's first pose outside the local costmap is
+    usually among its first hundred.
+    """
+    start, n = 0, 128
+    while start < len(path):
+        head = path[start : start + n]
+        outside = np.flatnonzero(
+            np.hypot(head[:, 0] - robot.x_m, head[:, 1] - robot.y_m) > distance_m
+        )
+        if len(outside):
+            return start + int(outside[0])
+        start, n = start + n, 4 * n
+    return len(path)
 
 
 def to_robot_frame(path: FloatArray, robot: Pose2D) -> FloatArray:

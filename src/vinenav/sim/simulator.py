@@ -48,6 +48,7 @@ from vinenav.sim.imu import ImuModel
 from vinenav.sim.kinematics import brake_velocity, integrate_arc, step_velocity
 from vinenav.sim.lidar import LidarCaster, beam_angles
 from vinenav.sim.odometry import WheelOdometry
+from vinenav.sim.spatial import NearList
 from vinenav.world.model import World
 
 TfMode = Literal["none", "ground_truth"]
@@ -110,9 +111,7 @@ class Simulator:
         )
         self.beam_angles_rad = beam_angles(lidar.fov_rad, lidar.n_beams)
         self._caster = LidarCaster(self.beam_angles_rad)
-        self._footprint = FootprintChecker(
-            world.circles, cfg.robot.footprint_length_m, cfg.robot.footprint_width_m
-        )
+        self._index_world(world)
         self._cmd = Twist()
         self._cmd_stamp_s = -math.inf
         self._disturbances: tuple[DisturbanceWindow, ...] = ()
@@ -132,6 +131,19 @@ class Simulator:
                 f" below {free_m:.3f} m in these rows, or widen vineyard.row_spacing_m"
             )
         bus.subscribe("/cmd_vel", self._on_cmd_vel)
+
+    def _index_world(self, world: World) -> None:
+        cfg = self.config
+        # The plants a scan can reach: a few thousand of a big world's ten thousand.
+        self._in_range = NearList(world.circles, cfg.lidar.range_max_m)
+        self._footprint = FootprintChecker(
+            world.circles, cfg.robot.footprint_length_m, cfg.robot.footprint_width_m
+        )
+
+    def replace_world(self, world: World) -> None:
+        """Swap the world under the running sim: obstacles taken away or put in a row."""
+        self.world = world
+        self._index_world(world)
 
     # ------------------------------------------------------------------ wiring
     def attach(self, executor: Executor) -> None:
@@ -287,7 +299,8 @@ class Simulator:
     def true_scan_ranges(self) -> np.ndarray:
         """Noise-free ranges (m) from the true laser pose (evaluation and tests)."""
         laser = self.ground_truth.compose(self.laser_mount)
-        return self._caster.cast(self.world.circles, laser, self.config.lidar.range_max_m)
+        circles = self._in_range.around(laser.x_m, laser.y_m)
+        return self._caster.cast(circles, laser, self.config.lidar.range_max_m)
 
     def _scan_ranges(self, now_s: float) -> np.ndarray:
         """The true ranges with what the faults add (a person, clutter) in front."""

@@ -7,6 +7,8 @@ fancy-indexing gather, with no Python loop over cells.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vinenav.core.geometry import FloatArray
@@ -59,3 +61,30 @@ class CircleGrid:
         cells = (ys[:, None] * self._nx + xs[None, :]).ravel()
         found = self._table[cells].ravel()
         return np.unique(found[found >= 0])
+
+
+class NearList:
+    """The circles that can come within ``reach_m`` of a moving point (a Verlet list).
+
+    The list holds every circle within ``reach_m + margin_m`` of a reference position
+    (by the grid's cells, so a few more), and serves every query until the point has
+    moved ``margin_m`` from the reference; then it is gathered anew around the point.
+    A circle within ``reach_m`` of the point is always in it.
+    """
+
+    def __init__(self, circles: FloatArray, reach_m: float, *, margin_m: float = 2.0) -> None:
+        self.circles = np.asarray(circles, dtype=np.float64).reshape(-1, 3)
+        self.reach_m = float(reach_m)
+        self.margin_m = float(margin_m)
+        self._grid = CircleGrid(self.circles, cell_m=max(1.0, self.margin_m))
+        self._ref: tuple[float, float] | None = None
+        self._near = self.circles[:0]
+
+    def around(self, x_m: float, y_m: float) -> FloatArray:
+        """The circles (K, 3) of the list serving the point (x, y)."""
+        ref = self._ref
+        if ref is None or math.hypot(x_m - ref[0], y_m - ref[1]) > self.margin_m:
+            r = self.reach_m + self.margin_m
+            self._near = self.circles[self._grid.query(x_m - r, y_m - r, x_m + r, y_m + r)]
+            self._ref = (x_m, y_m)
+        return self._near

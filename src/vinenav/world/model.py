@@ -27,7 +27,7 @@ from typing import Literal
 
 import numpy as np
 
-from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic
+from vinenav.core.geodesy import GeodeticPoint, enu_to_geodetic, enu_to_geodetic_many
 from vinenav.core.geometry import FloatArray, Pose2D, wrap_angle
 from vinenav.io.config import load_config
 from vinenav.world.blocks import Block, neighbour_block
@@ -301,7 +301,7 @@ class World:
             arc = np.concatenate(([0.0], np.cumsum(seg)))
             marks = np.arange(0.0, float(arc[-1]), step_m)
             keep = np.unique(np.append(np.searchsorted(arc, marks), len(line) - 1))
-            out += [enu_to_geodetic(self.origin, float(x), float(y)) for x, y in line[keep]]
+            out += enu_to_geodetic_many(self.origin, line[keep, 0], line[keep, 1])
         return out
 
     def waypoints(self) -> list[GeodeticPoint]:

@@ -24,7 +24,13 @@ import pytest
 
 from tests.evaluation import campaign_fns
 from vinenav.cli.main import main
-from vinenav.evaluation.trial import TrialSpec, counted_runs, run_trial, select_prefix
+from vinenav.evaluation.trial import (
+    TrialError,
+    TrialSpec,
+    counted_runs,
+    run_trial,
+    select_prefix,
+)
 from vinenav.evaluation.trial_report import build_trial_report
 from vinenav.evaluation.trial_summary import mdbi
 
@@ -186,6 +192,53 @@ def test_another_trial_in_the_same_directory_is_refused(
         assert capsys.readouterr().err.count("\n") == 1
     assert main(["trial", "--resume", "--out", str(tmp_path / "empty")]) == 2
     assert "no trial.json" in capsys.readouterr().err
+
+
+def test_a_trial_with_faults_injects_them_in_every_run_and_remembers_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "t"
+    args = ["trial", "--profile", "typical", "--km", "0.03", "--algorithms", "gnss"]
+    args += ["--max-rows", "2", "--max-row-length", "10", "--jobs", "1", "--out", str(out)]
+    assert main([*args, "--faults", "person,gnss_outage"]) == 0
+    capsys.readouterr()
+    runs = sorted(out.rglob("metrics.json"))
+    assert runs
+    for path in runs:
+        faults = json.loads(path.read_text())["faults"]
+        assert faults["requested"] == ["gnss_outage", "person"]  # the catalogue's order
+        assert faults["happened"]["gnss_outage"] >= 1  # one before each row's end
+    summary = json.loads(_summary(out))
+    assert summary["faults"] == ["gnss_outage", "person"]
+    cells = summary["algorithms"][0]["by_condition"]
+    assert {c["faults"] for c in cells} == {"gnss_outage+person"}
+    assert "Faults in every run (docs/faults.md): `gnss_outage`, `person`." in (
+        (out / "report.md").read_text()
+    )
+    # the same directory with other faults (or none) is another trial
+    for other in (["--faults", "person"], []):
+        assert main([*args, *other]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1
+        assert "faults = ['gnss_outage', 'person']" in err
+    assert main([*args, "--faults", "rain"]) == 2
+    assert "unknown fault 'rain'" in capsys.readouterr().err
+
+
+def test_a_trial_directory_from_before_faults_resumes_as_one_without(tmp_path: Path) -> None:
+    out, ref = tmp_path / "t", tmp_path / "ref"
+    run_trial(_spec(ref))
+    build_trial_report(ref)
+    run_trial(_spec(out, km=0.1))
+    manifest = json.loads((out / "trial.json").read_text())
+    del manifest["faults"]  # as trial.json was written before --faults
+    (out / "trial.json").write_text(json.dumps(manifest))
+    run_trial(_spec(out))
+    build_trial_report(out)
+    assert _summary(out) == _summary(ref)
+    assert json.loads(_summary(out))["faults"] == []
+    with pytest.raises(TrialError, match="faults = \\[\\]"):
+        run_trial(_spec(out, faults=("person",)))
 
 
 TINY = ["--profile", "typical", "--km", "0.08", "--algorithms", "gnss,lidar", "--seed", "0"]

@@ -11,7 +11,13 @@ from typing import Any
 
 from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.engine import ENGINES
-from vinenav.evaluation.trial import TrialSpec, read_manifest, run_trial, spec_from_manifest
+from vinenav.evaluation.trial import (
+    TrialError,
+    TrialSpec,
+    read_manifest,
+    run_trial,
+    spec_from_manifest,
+)
 from vinenav.evaluation.trial_progress import (
     LineTrialProgress,
     RichTrialProgress,
@@ -19,6 +25,7 @@ from vinenav.evaluation.trial_progress import (
 )
 from vinenav.evaluation.trial_report import build_trial_report
 from vinenav.mission.spec import ALGORITHMS
+from vinenav.sim.faults import parse_faults
 from vinenav.world.generator_config import PROFILES
 
 
@@ -42,6 +49,13 @@ def register(subparsers: Any) -> None:
         type=_csv,
         default=ALGORITHMS,
         help=f"comma-separated, from {','.join(ALGORITHMS)} (default: all three)",
+    )
+    p.add_argument(
+        "--faults",
+        type=_csv,
+        default=(),
+        metavar="LIST",
+        help="comma-separated faults injected in every run, or all (docs/faults.md; default: none)",
     )
     p.add_argument("--seed", type=int, default=0, help="first world's seed (default: 0)")
     p.add_argument(
@@ -67,6 +81,13 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=_run)
 
 
+def _faults(names: tuple[str, ...]) -> tuple[str, ...]:
+    try:
+        return parse_faults(names)
+    except ValueError as err:
+        raise TrialError(f"--faults: {err}") from err
+
+
 def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
     if args.resume:
         return spec_from_manifest(
@@ -81,6 +102,7 @@ def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
         jobs=args.jobs,
         max_rows=args.max_rows,
         max_row_length_m=args.max_row_length,
+        faults=_faults(args.faults),
         engine=args.engine,
         address=args.address,
     )

@@ -21,10 +21,14 @@ index of the algorithm furthest behind while the finished runs plus the nominal
 length of the runs in flight fall short of K; a run beyond the prefix may have
 been started, and is simply not counted.
 
+**Faults** (``--faults``): every run of the trial gets the same fault kinds; where
+and how strong each event is, row by row, is drawn from the run's seed
+(docs/faults.md), so the algorithms meet the same events in the same world.
+
 **Resuming**: a run directory with a complete ``metrics.json`` is done (every file
 is written then renamed, ``metrics.json`` last); anything else is redone. A
-trial directory remembers its profile, seed, algorithms and world limits and
-refuses another; the distance may grow (the sequence goes on).
+trial directory remembers its profile, seed, algorithms, faults and world limits
+and refuses another; the distance may grow (the sequence goes on).
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ from vinenav.evaluation.trial_config import TrialConfig
 from vinenav.evaluation.trial_engine import stream_on
 from vinenav.io.config import load_yaml
 from vinenav.mission.spec import ALGORITHMS as KNOWN_ALGORITHMS
+from vinenav.sim.faults import parse_faults
 from vinenav.world.config import WorldConfig
 from vinenav.world.generator import generate_world, world_yaml
 from vinenav.world.generator_config import PROFILES
@@ -56,7 +61,9 @@ TRIAL_FILE = "trial.json"
 RUNS_DIR = "runs"
 WORLDS_DIR = "worlds"
 #: trial.json keys that identify a trial (a resume must match them; km may grow).
-IDENTITY = ("profile", "seed", "algorithms", "scenario", "max_rows", "max_row_length_m")
+IDENTITY = ("profile", "seed", "algorithms", "scenario", "max_rows", "max_row_length_m", "faults")
+#: Keys a trial.json written before they existed lacks, and what that meant.
+_IDENTITY_DEFAULTS: dict[str, Any] = {"faults": []}
 
 
 class TrialError(VinenavError):
@@ -93,6 +100,8 @@ class TrialSpec:
     jobs: int = 1
     max_rows: int | None = None
     max_row_length_m: float | None = None
+    faults: tuple[str, ...] = ()
+    """Fault kinds injected in every run (``MissionSpec.faults``, docs/faults.md)."""
     config: TrialConfig = field(default_factory=TrialConfig)
     engine: str = "local"
     """``local`` (process pool) or ``dask`` (:mod:`~vinenav.evaluation.trial_dask`)."""
@@ -110,6 +119,7 @@ class TrialSpec:
             "scenario": self.config.scenario,
             "max_rows": self.max_rows,
             "max_row_length_m": self.max_row_length_m,
+            "faults": list(self.faults),
         }
 
     def validate(self) -> None:
@@ -135,6 +145,10 @@ class TrialSpec:
             )
         if len(set(self.algorithms)) != len(self.algorithms):
             raise TrialError("an algorithm is given twice")
+        try:
+            parse_faults(self.faults)
+        except ValueError as err:
+            raise TrialError(f"--faults: {err}") from err
         if self.max_rows is not None and self.max_rows < 1:
             raise TrialError(f"--max-rows must be >= 1, got {self.max_rows}")
         if self.max_row_length_m is not None and not 1.0 <= self.max_row_length_m <= 2000.0:
@@ -225,6 +239,7 @@ class _Scheduler:
             run_dir=str(run_dir(self.root, config.name, algorithm)),
             timeout_s=round(budget, 1),
             index=index,
+            faults=self.spec.faults,
         )
 
     def scan(self) -> None:
@@ -292,9 +307,10 @@ def _check_manifest(spec: TrialSpec) -> None:
         old = load_yaml(path)
         if isinstance(old, dict):
             for key in IDENTITY:
-                if old.get(key) != spec.identity()[key]:
+                have = old.get(key, _IDENTITY_DEFAULTS.get(key))
+                if have != spec.identity()[key]:
                     raise TrialError(
-                        f"{spec.out_dir} holds a trial with {key} = {old.get(key)!r}, not"
+                        f"{spec.out_dir} holds a trial with {key} = {have!r}, not"
                         f" {spec.identity()[key]!r}: use another --out, or --resume"
                     )
     atomic_write_json(path, {**spec.identity(), "km": spec.km})
@@ -306,7 +322,10 @@ def read_manifest(out_dir: Path) -> dict[str, Any]:
     if not path.is_file():
         raise TrialError(f"{out_dir}: no {TRIAL_FILE}, not a trial directory")
     data = load_yaml(path)
-    if not isinstance(data, dict) or any(k not in data for k in (*IDENTITY, "km")):
+    if not isinstance(data, dict):
+        raise TrialError(f"{path}: not a trial manifest")
+    data = {**_IDENTITY_DEFAULTS, **data}
+    if any(k not in data for k in (*IDENTITY, "km")):
         raise TrialError(f"{path}: not a trial manifest")
     return data
 
@@ -369,6 +388,7 @@ def spec_from_manifest(out_dir: Path, manifest: Mapping[str, Any], **kw: Any) ->
         "seed": int(manifest["seed"]),
         "max_rows": manifest["max_rows"],
         "max_row_length_m": manifest["max_row_length_m"],
+        "faults": tuple(str(f) for f in manifest.get("faults", ())),
         "config": TrialConfig.model_validate({"scenario": manifest["scenario"]}),
     }
     base.update(kw)

@@ -150,6 +150,12 @@ def render_markdown(summary: Mapping[str, Any], worst: Sequence[TrialRun], root:
     limits = ""
     if s["max_rows"] is not None or s["max_row_length_m"] is not None:
         limits = f" (worlds limited to {s['max_rows']} rows, {s['max_row_length_m']} m rows)"
+    faults = s.get("faults") or []
+    injected = (
+        f" Faults in every run (docs/faults.md): {', '.join(f'`{f}`' for f in faults)}."
+        if faults
+        else " No fault was injected."
+    )
     lines = [
         f"# Field trial: profile `{s['profile']}`, seed {s['seed']}",
         "",
@@ -157,7 +163,7 @@ def render_markdown(summary: Mapping[str, Any], worst: Sequence[TrialRun], root:
         f" `vinenav world generate --profile {s['profile']}` from seed {s['seed']} on{limits},"
         f" scenario `{s['scenario']}`. Every failed run is one intervention. MDBI is the mean"
         " distance between interventions in metres, with its 95 % exact Poisson (Garwood)"
-        " interval; with no intervention it is at least the distance driven.",
+        " interval; with no intervention it is at least the distance driven." + injected,
         "",
         "| algorithm | runs | km | success | interventions | MDBI (m) [95 %] | by reason |",
         "| --- | --- | --- | --- | --- | --- | --- |",

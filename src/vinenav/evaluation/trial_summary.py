@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from vinenav.evaluation.trial_config import TrialConfig
+from vinenav.sim.faults import faults_tag
 from vinenav.world.config import WorldConfig
 
 SCHEMA = 1
@@ -57,12 +58,12 @@ class TrialRun:
 
     @property
     def faults(self) -> str:
-        """Injected faults, comma-separated; ``none`` without."""
+        """Injected faults as a run directory names them (``all``, ``a+b``); ``none`` without."""
         value = self.metrics.get("faults")
         if isinstance(value, dict):  # metrics.json: {"requested": [...], "happened", "events"}
             value = value.get("requested")
         if isinstance(value, list | tuple):
-            value = ",".join(str(v) for v in value)
+            value = faults_tag(tuple(str(v) for v in value))
         return str(value) if value else "none"
 
 
@@ -205,5 +206,6 @@ def summarize_trial(
         "scenario": manifest["scenario"],
         "max_rows": manifest["max_rows"],
         "max_row_length_m": manifest["max_row_length_m"],
+        "faults": list(manifest.get("faults", [])),
         "algorithms": per_algorithm,
     }

@@ -12,7 +12,9 @@ from vinenav.core.geometry import Pose2D
 from vinenav.core.messages import Twist
 from vinenav.core.tf import TfBuffer
 from vinenav.sim import LidarCaster, SimConfig, Simulator, beam_angles
-from vinenav.world import load_world
+from vinenav.sim.spatial import NearList
+from vinenav.world import World, load_world
+from vinenav.world.generator import generate_world
 
 
 def _sixty_seconds() -> tuple[float, float]:
@@ -39,6 +41,28 @@ def main() -> None:
     report(
         f"lidar: one {cfg.n_beams}-beam scan, {len(world.circles)} circles (median)",
         scan_s * 1e3,
+        "ms",
+        "<= 0.5 ms",
+    )
+    # A big generated block (hard profile, seed 1: ~9,400 plants over 345 × 158 m): every
+    # circle against the list of those in reach that the simulator casts against.
+    big = World.from_config(generate_world("hard", 1))
+    inside = big.start_pose()
+    near = NearList(big.circles, cfg.range_max_m)
+    all_s = median_s(lambda: caster.cast(big.circles, inside, cfg.range_max_m), repeat=200)
+    near_s = median_s(
+        lambda: caster.cast(near.around(inside.x_m, inside.y_m), inside, cfg.range_max_m),
+        repeat=200,
+    )
+    report(
+        f"lidar: hard-1, all {len(big.circles)} circles (median)",
+        all_s * 1e3,
+        "ms",
+        "none; the list below",
+    )
+    report(
+        f"lidar: hard-1, the {len(near.around(inside.x_m, inside.y_m))} in reach (median)",
+        near_s * 1e3,
         "ms",
         "<= 0.5 ms",
     )

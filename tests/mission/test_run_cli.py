@@ -172,3 +172,14 @@ def test_a_reader_that_leaves_the_pipe_is_no_traceback() -> None:
     _out, err = proc.communicate(timeout=120)
     assert "Traceback" not in err
     assert proc.returncode == 141
+
+
+@pytest.mark.parametrize("command", ["run", "campaign", "trial"])
+def test_an_unknown_fault_is_one_line_exit_2(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert _exit_code([command, "--faults", "person,rain", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "unknown fault 'rain'" in err
+    assert len(err.splitlines()) == 1
+    assert not list((tmp_path / "o").rglob("metrics.json"))  # nothing ran

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vinenav.cli.options import add_faults_option, csv_list
 from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.campaign import (
     ALGORITHMS,
@@ -25,10 +26,6 @@ from vinenav.evaluation.campaign import (
 from vinenav.evaluation.report import build_report
 
 
-def _csv(value: str) -> tuple[str, ...]:
-    return tuple(v.strip() for v in value.split(",") if v.strip())
-
-
 def register(subparsers: Any) -> None:
     """Add ``vinenav campaign``."""
     p = subparsers.add_parser(
@@ -39,7 +36,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--algorithms",
-        type=_csv,
+        type=csv_list,
         default=ALGORITHMS,
         help=(
             f"comma-separated, from {','.join(KNOWN_ALGORITHMS)} "
@@ -48,20 +45,14 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--scenarios",
-        type=_csv,
+        type=csv_list,
         default=SCENARIOS,
         help=(
             f"comma-separated, from {','.join(KNOWN_SCENARIOS)} "
             f"(default: {','.join(SCENARIOS)}, the thesis' three)"
         ),
     )
-    p.add_argument(
-        "--faults",
-        type=_csv,
-        default=(),
-        metavar="LIST",
-        help="comma-separated faults injected in every run, or all (docs/faults.md; default: none)",
-    )
+    add_faults_option(p)
     p.add_argument("--runs", type=int, default=10, help="seeds per combination (default: 10)")
     p.add_argument("--seed-base", type=int, default=0, help="first seed (default: 0)")
     p.add_argument(

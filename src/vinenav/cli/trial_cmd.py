@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vinenav.cli.options import add_faults_option, csv_list
 from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.engine import ENGINES
 from vinenav.evaluation.trial import (
@@ -29,10 +30,6 @@ from vinenav.sim.faults import parse_faults
 from vinenav.world.generator_config import PROFILES
 
 
-def _csv(value: str) -> tuple[str, ...]:
-    return tuple(v.strip() for v in value.split(",") if v.strip())
-
-
 def register(subparsers: Any) -> None:
     """Add ``vinenav trial``."""
     p = subparsers.add_parser(
@@ -46,17 +43,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--km", type=float, default=5.0, help="km per algorithm (default: 5)")
     p.add_argument(
         "--algorithms",
-        type=_csv,
+        type=csv_list,
         default=ALGORITHMS,
         help=f"comma-separated, from {','.join(ALGORITHMS)} (default: all three)",
     )
-    p.add_argument(
-        "--faults",
-        type=_csv,
-        default=(),
-        metavar="LIST",
-        help="comma-separated faults injected in every run, or all (docs/faults.md; default: none)",
-    )
+    add_faults_option(p)
     p.add_argument("--seed", type=int, default=0, help="first world's seed (default: 0)")
     p.add_argument(
         "--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: CPUs)"

@@ -45,6 +45,7 @@ class _World:
             ("goal_reached", False),
             ("rows_done", False),
             ("max_row_length_m", 200.0),
+            ("row_length_along_path", False),
         ):
             self.tree.blackboard.set(key, value)
         ctx = BtContext.of(

@@ -23,7 +23,8 @@ from vinenav.behaviors import (
     WaypointList,
     WaypointsError,
 )
-from vinenav.behaviors.geofence import convex_hull, distance_outside_m
+from vinenav.behaviors.geofence import OutlinePoints, convex_hull, distance_outside_m
+from vinenav.behaviors.safety import _signed_step_m
 from vinenav.behaviors.waypoints import longest_row_m
 from vinenav.bt import Blackboard, BtContext, BtNode, Status
 from vinenav.bt.errors import TreeError
@@ -174,6 +175,52 @@ def test_no_end_of_row_within_the_row_length_stops_the_robot(env: Any) -> None:
     stop = _stop(bus)
     assert stop is not None
     assert (stop.reason, "10.11 m" in stop.detail) == ("lost_row", True)
+
+
+def test_along_the_path_a_curved_row_counts_its_arc_and_reversing_counts_back(env: Any) -> None:
+    # A quarter circle of radius 20/π m: 10 m of arc, 9.003 m of chord (2r·sin(π/4)).
+    bb, ctx, bus, tf, _clock = env
+    bb.set("max_row_length_m", 9.5)
+    along = _node(RowLengthCondition, bb, ctx, along_path="true")
+    chord = _node(RowLengthCondition, bb, ctx)
+    r = 20.0 / math.pi
+
+    def at(arc_m: float) -> None:  # on the circle about (0, r), heading along it
+        a = arc_m / r
+        tf.set_transform("odom", "base_link", Pose2D(r * math.sin(a), r - r * math.cos(a), a), 0.0)
+
+    for k in range(96):  # 0 … 9.5 m of arc in 0.1 m steps
+        at(0.1 * k)
+        assert _tick(along) is S, k
+        assert _tick(chord) is S, k
+    at(10.0)
+    assert _tick(chord) is S  # 9.003 m as the crow flies
+    assert _tick(along) is F  # 10.0 m driven (0.5 m steps of arc: chords 0.49997 m)
+    stop = _stop(bus)
+    assert stop is not None
+    assert "10.00 m" in stop.detail
+
+    # straight on: 4 m forward, 3 m backward (the heading unchanged), 4 m forward
+    bb.set("max_row_length_m", 6.0)
+    bb.set("inrow", False)
+    back = _node(RowLengthCondition, bb, ctx, along_path="true")
+    _tick(back)
+    bb.set("inrow", True)
+    for x, status in ((0.0, S), (2.0, S), (4.0, S), (2.5, S), (1.0, S), (3.0, S), (5.0, S)):
+        tf.set_transform("odom", "base_link", Pose2D(x, 0.0, 0.0), 0.0)
+        assert _tick(back) is status, x  # net 5.0 m at the end, though 11 m were driven
+    tf.set_transform("odom", "base_link", Pose2D(7.1, 0.0, 0.0), 0.0)
+    assert _tick(back) is F  # net 7.1 m
+    # turning on the spot adds nothing
+    assert _signed_step_m(Pose2D(1.0, 2.0, 0.0), Pose2D(1.0, 2.0, 1.5)) == 0.0
+
+
+def test_an_outline_given_row_by_row_knows_each_row_s_length_along_it() -> None:
+    bent = [enu_to_geodetic(ORIGIN, x, y) for x, y in ((0.0, 0.0), (3.0, 4.0), (3.0, 10.0))]
+    straight = [enu_to_geodetic(ORIGIN, x, 20.0) for x in (0.0, 10.0, 20.0)]
+    outline = OutlinePoints.of_rows([bent, straight])
+    assert outline.points == (*bent, *straight)
+    assert outline.row_lengths_m == pytest.approx((5.0 + 6.0, 20.0), abs=2e-3)
 
 
 def test_a_bad_row_length_is_an_error_naming_the_node(env: Any) -> None:

@@ -190,3 +190,34 @@ def test_bad_safety_input_exits_2_with_one_line(
     err = capsys.readouterr().err.strip()
     assert needle in err
     assert len(err.splitlines()) == 1
+
+
+def test_the_row_length_limit_is_the_longest_row_along_the_outline_when_given() -> None:
+    from vinenav.behaviors.geofence import OutlinePoints
+    from vinenav.mission.config import MissionConfig
+    from vinenav.mission.safety import safety_keys
+    from vinenav.mission.stack import MissionStack, mission_waypoints
+    from vinenav.world import World
+    from vinenav.world.config import WorldConfig
+
+    # two rows of 40 m bent 0.03 1/m: each chord is 2/κ·sin(Lκ/2) = 37.63 m
+    config = WorldConfig.model_validate(
+        {"vineyard": {"rows": 2, "row_length_m": 40.0, "curvature_1pm": 0.03}}
+    )
+    world = World.from_config(config)
+    plan = mission_waypoints(world, 2)
+    chord_only = safety_keys(MissionConfig(), plan, None)
+    assert chord_only["max_row_length_m"] == pytest.approx(37.63 + 2.0, abs=0.02)
+    assert chord_only["row_length_along_path"] is False
+    outline = OutlinePoints.of_rows(world.outline_rows())
+    along = safety_keys(MissionConfig(), plan, None, outline)
+    assert along["max_row_length_m"] == pytest.approx(40.0 + 2.0, abs=0.02)
+    assert along["row_length_along_path"] is True
+    # a mission's stack reads its world file's outline
+    stack = MissionStack(MissionSpec(algorithm="lidar"), world, 2)
+    assert stack.stack.safety == {**along, "geofence_headland_m": 5.0}  # the world's headland
+    # a plan longer than the field outline keeps the plan's length
+    short = OutlinePoints.of_rows([r[:3] for r in world.outline_rows()])
+    assert safety_keys(MissionConfig(), plan, None, short)["max_row_length_m"] == pytest.approx(
+        37.63 + 2.0, abs=0.02
+    )

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import ClassVar
 
 import numpy as np
@@ -36,7 +37,7 @@ from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, NodeKind, Status
 from vinenav.bt.ports import Port, input_port
 from vinenav.core.bus import Bus
-from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu
+from vinenav.core.geodesy import GeodeticPoint, geodetic_to_enu, haversine_m
 from vinenav.core.messages import Imu, NavSatFix
 from vinenav.core.tf import TfBuffer
 from vinenav.localization.fix_guard import FixGuard, dead_reckoning
@@ -93,11 +94,25 @@ def distance_outside_m(hull: FloatArray, x_m: float, y_m: float) -> float:
 class OutlinePoints:
     """Points of the field beyond its waypoints (WGS84): the rows' centre lines.
 
-    A context service (``World.outline_points``): the bends of curved rows, which
-    the row ends alone do not outline.
+    A context service (``World.outline_rows``): the bends of curved rows, which
+    the row ends alone do not outline. ``row_lengths_m``: each row's length along
+    its centre line (empty when the points do not come row by row).
     """
 
     points: tuple[GeodeticPoint, ...]
+    row_lengths_m: tuple[float, ...] = ()
+
+    @classmethod
+    def of_rows(cls, rows: Sequence[Sequence[GeodeticPoint]]) -> OutlinePoints:
+        """The outline of rows given point by point along their centre lines."""
+        lengths = tuple(
+            sum(
+                haversine_m(a.latitude_deg, a.longitude_deg, b.latitude_deg, b.longitude_deg)
+                for a, b in pairwise(row)
+            )
+            for row in rows
+        )
+        return cls(tuple(p for row in rows for p in row), lengths)
 
 
 class FieldOutline:

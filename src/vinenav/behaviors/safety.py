@@ -9,9 +9,10 @@ status; both report ``lost_row``:
 - :class:`RowInSightCondition`: in in-row mode, no scan of the row lines
   (``/row_lines_raw``, ClusteringNodeAction) has held a wall for ``timeout_s`` or
   over ``max_blind_m`` driven;
-- :class:`RowLengthCondition`: in in-row mode, the robot has moved farther than
-  ``max_row_length_m`` from where the row began (its pose in ``odom`` when
-  ``inrow`` turned true), without an end of row.
+- :class:`RowLengthCondition`: in in-row mode, the robot has driven farther than
+  ``max_row_length_m`` since the row began (its pose in ``odom`` when ``inrow``
+  turned true), without an end of row: along its path when the field outline gives
+  the rows' lengths, else in a straight line, as the waypoints' chord.
 
 A stopping node publishes ``"<reason>: <its node path>: <what it saw>"``
 (std_msgs/String) on ``/safety_stop`` and returns FAILURE; the root's
@@ -183,26 +184,34 @@ class RowInSightCondition(BtNode):
 
 
 class RowLengthCondition(BtNode):
-    """SUCCESS while the robot is within ``max_row_length_m`` of its row's entry (issue 12).
+    """SUCCESS while the robot has driven at most ``max_row_length_m`` since its row's
+    entry (issue 12).
 
     The entry is the robot's pose in ``odom_frame`` on the first in-row tick (the
-    mission's start, or the end-row trajectory's last goal: ``inrow`` turned true);
-    the distance is the straight displacement from it, a chord like the plan's row
-    length (start → end waypoint), so curved rows compare like with like. In
-    end-row mode the condition holds.
+    mission's start, or the end-row trajectory's last goal: ``inrow`` turned true).
+    With ``along_path`` the distance is the path driven since, forward less backward
+    (each tick's step, signed by the robot's heading): the wheels' distance, to a
+    fraction of a percent, whatever the odometry's heading does. It is compared with
+    the longest row along its centre line. Without, it is the straight displacement
+    from the entry, a chord like the waypoints' (start → end). That chord is only as
+    good as the odometry's heading: a gyro bias that unbends a curved row's odometry
+    path lengthens it up to the path driven (docs/decisions.md, "The row-length
+    watchdog measures along the row"). In end-row mode the condition holds.
 
     Ports:
         inrow (in, bool, default ``{inrow}``): the navigation mode key.
         max_row_length_m (in, float, default ``{max_row_length_m}``): m, > 0; the
             mission sets the key (``MissionConfig.max_row_length_m``: by default the
             plan's longest row plus ``row_length_margin_m``).
+        along_path (in, bool, default ``false``): measure along the path driven (the
+            main trees bind it to ``{row_length_along_path}``).
         odom_frame (in, str, default ``odom``), robot_frame (in, str, default
             ``base_link``): the continuous odometry pose of the robot (REP 105).
         stop_topic (in, str, default ``/safety_stop``).
 
     Returns SUCCESS, or FAILURE after publishing a ``lost_row`` stop; FAILURE when the
     robot is not in TF. Services: Bus, TfBuffer. ``longest_row_m`` keeps the longest
-    in-row displacement so far.
+    in-row distance so far.
     """
 
     KIND: ClassVar[NodeKind] = NodeKind.CONDITION
@@ -214,6 +223,7 @@ class RowLengthCondition(BtNode):
             default="{max_row_length_m}",
             description="m, farthest from the row entry without an end of row",
         ),
+        input_port("along_path", bool, default=False, description="along the path driven"),
         input_port("odom_frame", str, default="odom", description="odometry frame"),
         input_port("robot_frame", str, default="base_link", description="robot frame"),
         stop_topic_port(),
@@ -223,7 +233,9 @@ class RowLengthCondition(BtNode):
         self._bus = context.require(Bus)
         self._tf = context.require(TfBuffer)
         self._entry: Pose2D | None = None
-        #: m, the longest in-row displacement from a row entry so far.
+        self._last: Pose2D | None = None
+        self._path_m = 0.0
+        #: m, the longest in-row distance from a row entry so far.
         self.longest_row_m = 0.0
 
     def update(self) -> Status:
@@ -237,8 +249,14 @@ class RowLengthCondition(BtNode):
         if pose is None:
             return Status.FAILURE
         if self._entry is None:
-            self._entry = pose
-        driven = math.hypot(pose.x_m - self._entry.x_m, pose.y_m - self._entry.y_m)
+            self._entry = self._last = pose
+            self._path_m = 0.0
+        if bool(self.get_input("along_path")):
+            self._path_m += _signed_step_m(self._last or pose, pose)
+            self._last = pose
+            driven = self._path_m
+        else:
+            driven = math.hypot(pose.x_m - self._entry.x_m, pose.y_m - self._entry.y_m)
         self.longest_row_m = max(self.longest_row_m, driven)
         if driven <= limit:
             return Status.SUCCESS
@@ -249,3 +267,14 @@ class RowLengthCondition(BtNode):
         )
         self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         return Status.FAILURE
+
+
+def _signed_step_m(before: Pose2D, after: Pose2D) -> float:
+    """The step's length, negative when it went against the robot's heading (reversing)."""
+    dx, dy = after.x_m - before.x_m, after.y_m - before.y_m
+    heading = math.atan2(
+        math.sin(before.yaw_rad) + math.sin(after.yaw_rad),
+        math.cos(before.yaw_rad) + math.cos(after.yaw_rad),
+    )
+    step = math.hypot(dx, dy)
+    return step if dx * math.cos(heading) + dy * math.sin(heading) >= 0.0 else -step

@@ -193,7 +193,7 @@ class MissionConfig(ConfigModel):
         le=100.0,
         description="m, 0–100, added to the plan's longest row for max_row_length_m: a row "
         "begins where the end-row trajectory ends (up to 0.5 m outside it) and its end comes "
-        "0.2–0.4 m early; the odometry's error over a row is centimetres",
+        "0.2–0.4 m early; the wheels' distance over a row is off by centimetres",
     )
     fallback_max_row_length_m: float = Field(
         200.0,

@@ -157,7 +157,9 @@ def load_main_tree(algorithm: str, tree_file: str | None = None) -> BtTree:
         raise MissionError(str(err)) from err
 
 
-def initial_blackboard(tree: BtTree, rows: int, safety: dict[str, float] | None = None) -> None:
+def initial_blackboard(
+    tree: BtTree, rows: int, safety: dict[str, float | bool] | None = None
+) -> None:
     """The keys every main tree reads before any node writes them (see the XML headers).
 
     ``safety``: :func:`safety_keys` (None: those of the default config without a plan
@@ -259,7 +261,7 @@ class NavigationStack:
             tf.set_transform("map", "odom", Pose2D(), 0.0, static=True)
         self.navigator = Navigator(bus, tf, clock, navigator, global_frame="map")
         self.tree = load_main_tree(algorithm, tree_file)
-        self.safety = safety_keys(config, waypoints, headland_m)
+        self.safety = safety_keys(config, waypoints, headland_m, outline)
         initial_blackboard(self.tree, rows, self.safety)
 
     def attach(self, executor: Executor) -> None:
@@ -314,7 +316,7 @@ class MissionStack:
             tree_file=spec.tree_file,
             turns=turn_plan(spec.config, world.config.vineyard.headland_m, navigator),
             headland_m=field_headland_m(world),
-            outline=OutlinePoints(tuple(world.outline_points())),
+            outline=OutlinePoints.of_rows(world.outline_rows()),
         )
         self.nav_frame = self.stack.nav_frame
         self.localization = self.stack.localization

@@ -288,21 +288,24 @@ class World:
                 )
         return out
 
-    def outline_points(self, step_m: float = 2.0) -> list[GeodeticPoint]:
-        """WGS84 points along every row's centre line, about ``step_m`` apart, ends included.
-
-        The field's outline as the field file gives it: a curved row bulges beyond
-        the chord of its ends (the waypoints) by its sagitta, L²κ/8.
-        """
-        out: list[GeodeticPoint] = []
+    def outline_rows(self, step_m: float = 2.0) -> list[list[GeodeticPoint]]:
+        """Per row, WGS84 points along its centre line, about ``step_m`` apart, ends
+        included: the field's outline as the field file gives it. A curved row bulges
+        beyond the chord of its ends (the waypoints) by its sagitta, L²κ/8, and is
+        longer than that chord."""
+        out: list[list[GeodeticPoint]] = []
         for row in self.rows:
             line = row.centerline
             seg = np.hypot(*np.diff(line, axis=0).T)
             arc = np.concatenate(([0.0], np.cumsum(seg)))
             marks = np.arange(0.0, float(arc[-1]), step_m)
             keep = np.unique(np.append(np.searchsorted(arc, marks), len(line) - 1))
-            out += enu_to_geodetic_many(self.origin, line[keep, 0], line[keep, 1])
+            out.append(enu_to_geodetic_many(self.origin, line[keep, 0], line[keep, 1]))
         return out
+
+    def outline_points(self, step_m: float = 2.0) -> list[GeodeticPoint]:
+        """:meth:`outline_rows`, every row's points in one list."""
+        return [p for row in self.outline_rows(step_m) for p in row]
 
     def waypoints(self) -> list[GeodeticPoint]:
         """WGS84 entry and exit of every row, in mission order (the GNSS baseline's file)."""

@@ -16,7 +16,9 @@
     rows_done (bool)      false: the robot has not yet driven out to the last row's end
                           (the down counter ends the mission once the last row end is
                           detected and this is true; set by the EndRow subtree's LastRowEnd)
-    max_row_length_m (float) farthest in-row displacement without an end of row (RowLengthCondition)
+    max_row_length_m (float) farthest in-row distance without an end of row (RowLengthCondition)
+    row_length_along_path (bool) that distance along the path driven (true: the field outline
+                          gives the rows' lengths) or as the crow flies (RowLengthCondition)
     geofence_headland_m (float) growth of the waypoints' outline that makes the geofence
     lidar_end (bool)      LiDAR end-of-row test on (written each in-row tick by EndOfRowSource)
 -->
@@ -40,7 +42,8 @@
       </Fallback>
       <!-- Safety layer (issue 12; docs/decisions.md "A robot that never runs away"): a lost row stops the robot -->
       <RowInSightCondition name="WallsInSight" inrow="{inrow}" timeout_s="5.0" max_blind_m="2.0"/>
-      <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"/>
+      <RowLengthCondition name="WithinRowLength" inrow="{inrow}" max_row_length_m="{max_row_length_m}"
+                          along_path="{row_length_along_path}"/>
       <InsideGeofenceCondition name="Geofence" waypoints_file="" headland_m="{geofence_headland_m}"
                                margin_m="0.1" reaction_s="0.5" max_sigma_m="0.1" max_age_s="1.0"/>
       <ClusteringNodeAction name="Clustering" enable="{clustering}" frame_id="local"/>

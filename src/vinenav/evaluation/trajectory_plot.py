@@ -14,12 +14,37 @@ from typing import Any
 
 import numpy as np
 
+from vinenav.core.geometry import Pose2D
 from vinenav.mission.record import EndedBy, RunRecord
 from vinenav.world import World
 from vinenav.world.figure import draw_world
 from vinenav.world.truth import FieldTruth
 
 _MODE_COLOURS = {"inrow": "#1f4fd1", "endrow": "#e07b00"}
+
+
+#: Algorithms whose ``map`` is their odometry frame (no GNSS in it): it starts at the
+#: origin, wherever the robot truly starts.
+_ODOMETRY_MAP = ("lidar", "hybrid")
+
+
+def _estimate_to_draw(record: RunRecord) -> tuple[np.ndarray, str]:
+    """The estimated path (x, y) to draw, and its legend label.
+
+    For position agnostic and the hybrid the estimate is the odometry's, which starts
+    at (0, 0, 0): drawn as recorded it sits rotated and shifted off the field. It is
+    placed at the true start pose instead (one rigid transform, drawing only), so the
+    figure shows how far the odometry drifted from there.
+    """
+    est = record.est_pose[:, :2]
+    valid = np.flatnonzero(np.isfinite(record.est_pose).all(axis=1))
+    if record.algorithm not in _ODOMETRY_MAP or len(valid) == 0:
+        return est, "estimated (map)"
+    i = int(valid[0])
+    place = Pose2D(*(float(v) for v in record.true_pose[i])).compose(
+        Pose2D(*(float(v) for v in record.est_pose[i])).inverse()
+    )
+    return place.transform_points(est), "estimated (odometry, from the true start)"
 
 
 def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
@@ -39,10 +64,10 @@ def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
             label = f"true ({mode})" if mode not in seen else None
             seen.add(mode)
             ax.plot(seg[:, 0], seg[:, 1], color=_MODE_COLOURS.get(mode, "k"), lw=1.6, label=label)
-    est = record.est_pose[:, :2]
+    est, label = _estimate_to_draw(record)
     ok = np.isfinite(est).all(axis=1)
     if np.any(ok):
-        ax.plot(est[ok, 0], est[ok, 1], color="#7a7a7a", lw=0.8, ls=":", label="estimated (map)")
+        ax.plot(est[ok, 0], est[ok, 1], color="#7a7a7a", lw=0.8, ls=":", label=label)
     if record.endrow_detections:
         d = np.array([[e.x_m, e.y_m] for e in record.endrow_detections])
         ax.scatter(

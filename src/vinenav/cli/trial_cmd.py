@@ -12,13 +12,7 @@ from typing import Any
 from vinenav.cli.options import add_faults_option, csv_list
 from vinenav.evaluation.atomic import writable_dir
 from vinenav.evaluation.engine import ENGINES
-from vinenav.evaluation.trial import (
-    TrialError,
-    TrialSpec,
-    read_manifest,
-    run_trial,
-    spec_from_manifest,
-)
+from vinenav.evaluation.trial import TrialSpec, read_manifest, run_trial, spec_from_manifest
 from vinenav.evaluation.trial_progress import (
     LineTrialProgress,
     RichTrialProgress,
@@ -26,7 +20,6 @@ from vinenav.evaluation.trial_progress import (
 )
 from vinenav.evaluation.trial_report import build_trial_report
 from vinenav.mission.spec import ALGORITHMS
-from vinenav.sim.faults import parse_faults
 from vinenav.world.generator_config import PROFILES
 
 
@@ -72,13 +65,6 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=_run)
 
 
-def _faults(names: tuple[str, ...]) -> tuple[str, ...]:
-    try:
-        return parse_faults(names)
-    except ValueError as err:
-        raise TrialError(f"--faults: {err}") from err
-
-
 def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
     if args.resume:
         return spec_from_manifest(
@@ -93,7 +79,7 @@ def _spec(args: argparse.Namespace, out: Path) -> TrialSpec:
         jobs=args.jobs,
         max_rows=args.max_rows,
         max_row_length_m=args.max_row_length,
-        faults=_faults(args.faults),
+        faults=tuple(args.faults),
         engine=args.engine,
         address=args.address,
     )

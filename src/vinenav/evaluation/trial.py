@@ -110,6 +110,14 @@ class TrialSpec:
     run_fn: Callable[[RunSpec], Mapping[str, Any]] | None = None
     """Per-run function (module level); None = :func:`run_trial_mission`."""
 
+    def __post_init__(self) -> None:
+        # One spelling of a fault set (``all`` expanded, the catalogue's order), so that
+        # trial.json, the report and the runs name the same faults.
+        try:
+            object.__setattr__(self, "faults", parse_faults(self.faults))
+        except ValueError as err:
+            raise TrialError(f"--faults: {err}") from err
+
     def identity(self) -> dict[str, Any]:
         """The trial.json entries a resume must match."""
         return {
@@ -145,10 +153,6 @@ class TrialSpec:
             )
         if len(set(self.algorithms)) != len(self.algorithms):
             raise TrialError("an algorithm is given twice")
-        try:
-            parse_faults(self.faults)
-        except ValueError as err:
-            raise TrialError(f"--faults: {err}") from err
         if self.max_rows is not None and self.max_rows < 1:
             raise TrialError(f"--max-rows must be >= 1, got {self.max_rows}")
         if self.max_row_length_m is not None and not 1.0 <= self.max_row_length_m <= 2000.0:

@@ -6,8 +6,9 @@
 - ``summary.json`` (:mod:`~vinenav.evaluation.trial_summary`);
 - ``runs.parquet``: the counted runs, one row each (:mod:`~vinenav.evaluation.runs_table`,
   with the trial's ``profile`` and ``index``);
-- ``figures/failure_map.png``: every run at its world's heading × curvature, one
-  panel per algorithm, failures coloured by reason (where the trees fail);
+- ``figures/failure_map.png``: every run at its world's heading × curvature and at
+  its canopy density × missing plants, a column per algorithm, failures coloured by
+  reason (where the trees fail);
 - ``report.md``: the table per algorithm, the table per condition, the map, every
   intervention (reason, place, figure), and the worst runs with their trajectories.
 
@@ -84,42 +85,60 @@ def worst_runs(runs: Sequence[TrialRun], n: int) -> list[TrialRun]:
     return sorted(runs, key=key)[:n]
 
 
-def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
-    """Every run at (heading, curvature), failures coloured by reason; one panel each."""
-    fig = Figure(figsize=(4.2 * max(1, len(algorithms)), 3.8), dpi=110)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, max(1, len(algorithms)), squeeze=False)[0]
-    kappa = max([abs(r.world.vineyard.curvature_1pm) for r in runs] + [0.005])
-    for ax, algorithm in zip(axes, algorithms, strict=False):
-        mine = [r for r in runs if r.algorithm == algorithm]
-        ok = [r for r in mine if r.success]
-        ax.scatter(
-            [r.world.vineyard.heading_deg for r in ok],
-            [r.world.vineyard.curvature_1pm for r in ok],
-            s=14,
-            c="#bbbbbb",
-            label=f"success ({len(ok)})",
+#: The failure map's two views of a world: (x, y, x label, y label) of its parameters.
+_MAP_AXES: tuple[tuple[str, str, str, str], ...] = (
+    ("heading_deg", "curvature_1pm", "row heading (deg)", "curvature (1/m)"),
+    ("canopy_density", "missing_plant_prob", "canopy density", "missing plants (share)"),
+)
+
+
+def _map_panel(ax: Any, mine: Sequence[TrialRun], x_key: str, y_key: str) -> None:
+    """One algorithm's runs at (x_key, y_key) of their worlds, failures coloured by reason."""
+
+    def xy(rs: Sequence[TrialRun]) -> tuple[list[float], list[float]]:
+        return (
+            [float(getattr(r.world.vineyard, x_key)) for r in rs],
+            [float(getattr(r.world.vineyard, y_key)) for r in rs],
         )
-        reasons = sorted({str(r.metrics.get("failure_reason")) for r in mine if not r.success})
-        for reason in reasons:
-            bad = [r for r in mine if not r.success and r.metrics.get("failure_reason") == reason]
-            ax.scatter(
-                [r.world.vineyard.heading_deg for r in bad],
-                [r.world.vineyard.curvature_1pm for r in bad],
-                s=34,
-                marker="X",
-                c=_REASON_COLOURS.get(reason, "#000000"),
-                label=f"{reason} ({len(bad)})",
-            )
-        ax.set_title(algorithm_label(algorithm), fontsize=9)
-        ax.set_xlim(0.0, 360.0)
-        ax.set_xticks([0, 90, 180, 270, 360])
-        ax.set_xlabel("row heading (deg)")
-        ax.set_ylabel("curvature (1/m)")
-        ax.set_ylim(-1.15 * kappa, 1.15 * kappa)
-        ax.axhline(0.0, color="#dddddd", lw=0.8, zorder=0)
-        ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle("Where the runs fail: heading × curvature of each world", fontsize=10)
+
+    ok = [r for r in mine if r.success]
+    ax.scatter(*xy(ok), s=14, c="#bbbbbb", label=f"success ({len(ok)})")
+    reasons = sorted({str(r.metrics.get("failure_reason")) for r in mine if not r.success})
+    for reason in reasons:
+        bad = [r for r in mine if not r.success and r.metrics.get("failure_reason") == reason]
+        colour = _REASON_COLOURS.get(reason, "#000000")
+        ax.scatter(*xy(bad), s=34, marker="X", c=colour, label=f"{reason} ({len(bad)})")
+
+
+def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
+    """Every run where its world lies, failures coloured by reason; a column per algorithm.
+
+    Top row: heading × curvature (the issue's map); bottom row: canopy density ×
+    missing plants, where sparse rows show (a gap read as a row's end).
+    """
+    cols = max(1, len(algorithms))
+    fig = Figure(figsize=(4.2 * cols, 7.2), dpi=110)
+    FigureCanvasAgg(fig)
+    grid = fig.subplots(len(_MAP_AXES), cols, squeeze=False)
+    kappa = max([abs(r.world.vineyard.curvature_1pm) for r in runs] + [0.005])
+    gaps = max([r.world.vineyard.missing_plant_prob for r in runs] + [0.3])
+    for col, algorithm in enumerate(algorithms):
+        mine = [r for r in runs if r.algorithm == algorithm]
+        for row, (x_key, y_key, x_label, y_label) in enumerate(_MAP_AXES):
+            ax = grid[row][col]
+            _map_panel(ax, mine, x_key, y_key)
+            ax.set_xlabel(x_label)
+            ax.set_ylabel(y_label)
+            ax.legend(fontsize=7, loc="best")
+        top, bottom = grid[0][col], grid[1][col]
+        top.set_title(algorithm_label(algorithm), fontsize=9)
+        top.set_xlim(0.0, 360.0)
+        top.set_xticks([0, 90, 180, 270, 360])
+        top.set_ylim(-1.15 * kappa, 1.15 * kappa)
+        top.axhline(0.0, color="#dddddd", lw=0.8, zorder=0)
+        bottom.set_xlim(0.0, 1.0)
+        bottom.set_ylim(0.0, 1.15 * gaps)
+    fig.suptitle("Where the runs fail, world by world", fontsize=10)
     fig.tight_layout()
     return fig
 

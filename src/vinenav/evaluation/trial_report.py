@@ -114,7 +114,7 @@ def failure_map(runs: Sequence[TrialRun], algorithms: Sequence[str]) -> Figure:
     """Every run where its world lies, failures coloured by reason; a column per algorithm.
 
     Top row: heading × curvature (the issue's map); bottom row: canopy density ×
-    missing plants, where sparse rows show (a gap read as a row's end).
+    missing plants, where sparse rows show (their gaps in the walls).
     """
     cols = max(1, len(algorithms))
     fig = Figure(figsize=(4.2 * cols, 7.2), dpi=110)

@@ -21,9 +21,12 @@ node                               kind        what it does
                                                else ``lost_row`` (issue 12)
 ``InsideGeofenceCondition``        Condition   a trustworthy fix stays inside the outline
                                                grown by the headland, else ``geofence``
+``GiveWayAction``                  Action      RUNNING while an object stands in the row
+                                               ahead, ``max_wait_s`` at most (issue 13)
 =================================  ==========  =============================================
 
-The last three are the safety layer (:mod:`~vinenav.behaviors.safety`,
+``RowInSightCondition``, ``RowLengthCondition`` and ``InsideGeofenceCondition`` are
+the safety layer (:mod:`~vinenav.behaviors.safety`,
 :mod:`~vinenav.behaviors.geofence`): a stopping node publishes its reason on
 ``/safety_stop`` and fails, and the mission ends the run with the robot at rest.
 
@@ -43,6 +46,7 @@ from vinenav.behaviors.blackboard_nodes import BlackboardBoolCondition, SetBlack
 from vinenav.behaviors.clustering import ClusteringNodeAction
 from vinenav.behaviors.fixed_frame import FixedFramePubNodeAction
 from vinenav.behaviors.geofence import FieldOutline, InsideGeofenceCondition, OutlinePoints
+from vinenav.behaviors.give_way import GiveWayAction
 from vinenav.behaviors.gnss_fusion import GnssEndOfRowAction, GnssFixTrustworthyCondition
 from vinenav.behaviors.goal_updater import CustomGoalUpdaterAction
 from vinenav.behaviors.gps_checker import GPSCheckerNodeAction
@@ -88,6 +92,7 @@ NODE_CLASSES: tuple[type[BtNode], ...] = (
     RowInSightCondition,
     RowLengthCondition,
     InsideGeofenceCondition,
+    GiveWayAction,
 )
 
 #: Algorithm name → main tree file name.
@@ -124,6 +129,7 @@ __all__ = [
     "FieldOutline",
     "FixedFramePubNodeAction",
     "GPSCheckerNodeAction",
+    "GiveWayAction",
     "GnssEndOfRowAction",
     "GnssFixTrustworthyCondition",
     "GnssWaypoint",

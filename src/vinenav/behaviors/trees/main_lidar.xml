@@ -62,7 +62,13 @@
       <RowLinesNodeAction name="RowLines" frame_id="local" detect_end="true" inrow="{inrow}"/>
       <CustomGoalUpdaterAction name="InRowGoal" inrow="true" frame_id="local" delta_x_m="2.0"
                                goals="{goals}"/>
-      <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+      <!-- Issue 13 (docs/decisions.md, "In a row the robot waits behind a person"):
+           RUNNING while something stands in the row ahead halts the navigation -->
+      <ReactiveFallback name="GiveWayOrNav">
+        <GiveWayAction name="GiveWay" inrow="{inrow}" frame_id="local" ahead_m="2.5"
+                       clearance_m="0.15" max_wait_s="20.0"/>
+        <Nav2ClientAction name="InRowNav" goals="{goals}" goal_reached="{goal_reached}"/>
+      </ReactiveFallback>
     </PipelineSequence>
   </BehaviorTree>
 

@@ -205,9 +205,14 @@ def test_a_trial_with_faults_injects_them_in_every_run_and_remembers_them(
     runs = sorted(out.rglob("metrics.json"))
     assert runs
     for path in runs:
-        faults = json.loads(path.read_text())["faults"]
+        metrics = json.loads(path.read_text())
+        faults = metrics["faults"]
         assert faults["requested"] == ["gnss_outage", "person"]  # the catalogue's order
         assert faults["happened"]["gnss_outage"] >= 1  # one before each row's end
+        # the robot waited behind every person who stepped in (GiveWayAction)
+        waits = metrics["give_way"]
+        assert waits["waits"] == faults["happened"].get("person", 0)
+        assert waits["total_s"] >= waits["longest_s"] >= 0.0
     summary = json.loads(_summary(out))
     assert summary["faults"] == ["gnss_outage", "person"]
     cells = summary["algorithms"][0]["by_condition"]

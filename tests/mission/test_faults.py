@@ -109,10 +109,15 @@ def test_the_stack_survives_the_fault(tmp_path: Path, fault: str, algorithm: str
         end = min(first.end_s, result.record.t_s[-1])
         assert len(lost) >= int((end - first.start_s) * 5) - 1
     if fault == "person":
-        # the person was in the robot's way, and it never touched them (the robot goes
-        # round them where the corridor leaves room: docs/faults.md)
+        # the person was in the robot's way: the robot waited behind each of them,
+        # about 2 m away (GiveWayAction; docs/faults.md), until they had left
         assert result.fault_clearance_m
-        assert min(result.fault_clearance_m.values()) > 0.0
+        assert min(result.fault_clearance_m.values()) > 1.0
+        persons = [r for r in result.faults if r.event.kind == "person"]
+        assert len(result.give_way_waits_s) == len(persons)
+        stands = [r.event.duration_s for r in persons]
+        assert all(w >= 0.5 * s for w, s in zip(result.give_way_waits_s, stands, strict=True))
+        assert fault_metrics(result)["happened"]["person"] == len(persons)
     if fault in ("gnss_outage", "gnss_multipath") and algorithm == "gnss":
         # the baseline's row ends still come where the rows end (dead reckoning)
         assert metrics["endrow"]["false_positives"] == 0

@@ -178,6 +178,10 @@ class GiveWayAction(BtNode):
         """True while a wait is going on."""
         return self._wait_from_s is not None
 
+    def wait_so_far_s(self, now_s: float) -> float:
+        """How long the wait going on has lasted at ``now_s`` (0 without one)."""
+        return 0.0 if self._wait_from_s is None else now_s - self._wait_from_s
+
     def _beam_trig(self, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
         """cos θ, sin θ of the scan's beam angles, kept while its geometry holds."""
         key = (scan.angle_min_rad, scan.angle_increment_rad, len(scan.ranges))

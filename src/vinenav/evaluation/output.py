@@ -103,6 +103,16 @@ def _finite(value: Any) -> Any:
     return value
 
 
+def give_way_metrics(waits_s: tuple[float, ...]) -> dict[str, Any]:
+    """``metrics.json``'s ``give_way``: how often and how long the robot waited behind
+    an object in its row (``GiveWayAction``): count, total and longest wait (s)."""
+    return {
+        "waits": len(waits_s),
+        "total_s": round(sum(waits_s), 3),
+        "longest_s": round(max(waits_s), 3) if waits_s else 0.0,
+    }
+
+
 def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     """Write the run's files into ``out_dir`` (created); returns the metrics mapping."""
     out = Path(out_dir)
@@ -116,6 +126,7 @@ def write_run(result: MissionResult, out_dir: str | Path) -> dict[str, Any]:
     metrics["world_file"] = result.spec.world_file
     metrics["start_lateral_offset_m"] = world.config.start.lateral_offset_m
     metrics["faults"] = fault_metrics(result)
+    metrics["give_way"] = give_way_metrics(result.give_way_waits_s)
     _atomic_write(
         out / "trajectory.csv",
         lambda p: p.write_text(trajectory_csv(record, world), encoding="utf-8"),

@@ -28,7 +28,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from vinenav.behaviors import END_OF_MISSION_TOPIC, SAFETY_STOP_TOPIC, SafetyStop
+from vinenav.behaviors import END_OF_MISSION_TOPIC, SAFETY_STOP_TOPIC, GiveWayAction, SafetyStop
 from vinenav.bt.node import Status
 from vinenav.bt.tree import BtTree, TickRecord
 from vinenav.core.executor import TaskTime
@@ -110,6 +110,9 @@ class MissionResult:
     """The faults that happened (``spec.faults``; ground truth, for evaluation)."""
     fault_clearance_m: Mapping[int, float] = field(default_factory=dict)
     """Per ``person`` fault (index in ``faults``): the footprint's closest approach (m)."""
+    give_way_waits_s: tuple[float, ...] = ()
+    """Each wait of the main tree's ``GiveWayAction`` nodes behind an object in the
+    row (s), in the order they ended; one still going at the end counts to then."""
 
 
 class _Mission:
@@ -345,4 +348,10 @@ def run_mission(
     injector = mission.sim.faults
     faults = () if injector is None else tuple(injector.log)
     clearance = {} if injector is None else dict(injector.person_clearance_m)
-    return MissionResult(spec, world, record, times, faults, clearance)
+    waits: list[float] = []
+    for node in mission.stack.tree.nodes:
+        if isinstance(node, GiveWayAction):
+            waits.extend(node.waits_s)
+            if node.waiting:
+                waits.append(node.wait_so_far_s(mission.clock.now_s))
+    return MissionResult(spec, world, record, times, faults, clearance, tuple(waits))

@@ -229,8 +229,8 @@ class GiveWayAction(BtNode):
         # Only the beams that can reach the lane are projected, straight into the lane's
         # axes: a beam at angle θ in the laser's frame runs at θ + d from the lane's
         # axis, d = yaw_laser − h (h: the row's heading from the robot's), and
-        # cos(θ + d), sin(θ + d) come from the beams' cos θ, sin θ by the sum formulas.
-        # The beams' cosines and sines are the scan's geometry, computed once.
+        # cos(θ + d), sin(θ + d) come by the sum formulas from the beams' cos θ, sin θ:
+        # the scan's geometry, computed once.
         reach = math.hypot(ahead_m, half_lane_m + abs(offset)) + math.hypot(laser.x_m, laser.y_m)
         near = valid_beams(scan) & (scan.ranges <= reach)
         h = wrap_angle(axes.heading_rad - robot.yaw_rad)

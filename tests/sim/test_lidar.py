@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 
 from tests.sim.helpers import make_rig, make_world, reference_ranges
 from vinenav.core.geometry import Pose2D
-from vinenav.sim import beam_angles, cast_ranges
+from vinenav.sim import beam_angles, cast_ranges, lidar
+from vinenav.sim.lidar import LidarCaster
 from vinenav.world import World, WorldConfig
 
 ANGLES = beam_angles(math.radians(270.0), 1081)
@@ -40,6 +42,60 @@ def test_fast_caster_equals_brute_force_on_random_poses(world: World) -> None:
         assert_same(
             cast_ranges(world.circles, pose, ANGLES, max_range),
             reference_ranges(world.circles, pose, ANGLES, max_range),
+        )
+
+
+def test_culled_cast_of_a_big_dense_block_equals_brute_force(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Ten dense rows of 60 m: scans inside the block have far more pairs than the
+    culling threshold, and the culled cast must still equal every beam × every circle."""
+    world = make_world(
+        vineyard={"rows": 10, "row_length_m": 60.0, "canopy_density": 0.9, "heading_deg": 35}
+    )
+    culled = 0
+    original = LidarCaster._cast_culled
+
+    def counting(self: LidarCaster, *args: Any) -> None:
+        nonlocal culled
+        culled += 1
+        original(self, *args)
+
+    monkeypatch.setattr(LidarCaster, "_cast_culled", counting)
+    rng = np.random.default_rng(3)
+    xmin, ymin, xmax, ymax = world.bounds()
+    for _ in range(12):
+        # Middle of the block: the rows behind the nearest ones are in range.
+        pose = Pose2D(
+            rng.uniform(0.35, 0.65) * (xmax - xmin) + xmin,
+            rng.uniform(0.35, 0.65) * (ymax - ymin) + ymin,
+            rng.uniform(-math.pi, math.pi),
+        )
+        assert_same(
+            cast_ranges(world.circles, pose, ANGLES, 30.0),
+            reference_ranges(world.circles, pose, ANGLES, 30.0),
+        )
+    assert culled >= 6  # most of these scans took the culled path
+
+
+@pytest.mark.parametrize("near_m", [0.5, 2.0, 5.0])
+def test_culling_on_every_scan_equals_brute_force(
+    monkeypatch: pytest.MonkeyPatch, near_m: float
+) -> None:
+    """Random circles of every size, culled on every scan: a far circle partly behind
+    a near one's grazing return must still be found."""
+    monkeypatch.setattr(lidar, "_CULL_MIN_PAIRS", 0)
+    monkeypatch.setattr(lidar, "_NEAR_M", near_m)
+    rng = np.random.default_rng(17)
+    for _ in range(40):
+        n = int(rng.integers(1, 200))
+        circles = np.column_stack(
+            [rng.uniform(-8, 8, n), rng.uniform(-8, 8, n), rng.uniform(0.01, 1.5, n)]
+        )
+        pose = Pose2D(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
+        assert_same(
+            cast_ranges(circles, pose, ANGLES, 30.0),
+            reference_ranges(circles, pose, ANGLES, 30.0),
         )
 
 

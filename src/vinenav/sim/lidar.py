@@ -14,9 +14,14 @@ Binned by angle: a circle seen at bearing ``φ`` and distance ``ρ`` can only sh
 the beams whose angle lies within ``asin(r/ρ)`` of ``φ``. ``searchsorted`` finds that
 contiguous block of beams for every circle at once, and only those (circle, beam)
 pairs are tested — a few thousand instead of beams × circles — fully vectorised.
-(Occlusion culling — skipping far circles whose beams already hold closer returns —
-was measured: it removes a third of the pairs but costs more than it saves at the
-thesis world's ~4,000 pairs per scan, so it is not done.)
+
+Occlusion culling, exact: when a scan has many pairs (a big or dense vineyard: the
+rows behind the nearest ones), the circles whose nearest point lies within
+``_NEAR_M`` are cast first; a farther circle is then tested only if some beam of its
+block still holds a range beyond that circle's nearest point ``ρ − r`` (a beam
+already shorter cannot get shorter from it). On `typical` worlds of 5,000–14,000
+circles this halves the scan (≈ 13,000 pairs); below ``_CULL_MIN_PAIRS`` (the thesis
+world's ~4,000) the extra pass costs more than it saves and is skipped.
 """
 
 from __future__ import annotations
@@ -29,6 +34,11 @@ from vinenav.core.geometry import FloatArray, Pose2D
 
 #: Angular padding (rad) of each circle's beam block, so rounding never drops a grazing hit.
 _PAD_RAD = 1e-9
+#: m, circles whose nearest point is this near are cast before the farther ones are
+#: culled (the nearest rows, 1.9–3.2 m apart, hold most returns); any value is exact.
+_NEAR_M = 5.0
+#: (circle, beam) pairs a scan needs before culling pays for its extra pass.
+_CULL_MIN_PAIRS = 6000
 
 
 class LidarCaster:
@@ -61,7 +71,10 @@ class LidarCaster:
     def cast(self, circles: FloatArray, pose: Pose2D, max_range_m: float) -> FloatArray:
         """Exact ranges (m) from laser ``pose`` against ``circles`` (N, 3); ``inf`` = no return."""
         n_beams = len(self.angles)
-        ranges = np.full(n_beams, np.inf)
+        # One padding beam at the end, always inf: a block ending at the last beam is a
+        # valid index for the culling's reduceat.
+        padded = np.full(n_beams + 1, np.inf)
+        ranges = padded[:n_beams]
         if n_beams == 0 or len(circles) == 0:
             return ranges
         wx = circles[:, 0] - pose.x_m
@@ -100,14 +113,48 @@ class LidarCaster:
         else:
             first = np.searchsorted(self.angles, lo_ang, side="left")
             last = np.searchsorted(self.angles, hi_ang, side="right")
-        counts = last - first
-        keep = counts > 0
+        keep = last > first
         first, last, owner = first[keep], last[keep], owner[keep]
         if len(owner) == 0:
             return ranges
-        self._hit_blocks(ranges, first, last, owner, dx, dy, c)
+        if int((last - first).sum()) < _CULL_MIN_PAIRS:
+            self._hit_blocks(ranges, first, last, owner, dx, dy, c)
+        else:
+            self._cast_culled(padded, first, last, owner, dx, dy, c, dist - r)
         ranges[ranges > max_range_m] = np.inf
         return ranges
+
+    def _cast_culled(
+        self,
+        padded: FloatArray,
+        first: np.ndarray,
+        last: np.ndarray,
+        owner: np.ndarray,
+        dx: FloatArray,
+        dy: FloatArray,
+        c: FloatArray,
+        nearest_m: FloatArray,
+    ) -> None:
+        """The near circles' blocks, then the far circles not hidden behind them.
+
+        ``padded``: the ranges and one inf beam after them; ``nearest_m``: each circle's
+        distance to its nearest point, ρ − r, no hit of it can be shorter.
+        """
+        ranges = padded[:-1]
+        near = nearest_m[owner] < _NEAR_M
+        self._hit_blocks(ranges, first[near], last[near], owner[near], dx, dy, c)
+        far = ~near
+        first, last, owner = first[far], last[far], owner[far]
+        if len(owner) == 0:
+            return
+        # reduceat over [first_0, last_0, first_1, last_1, ...]: the even entries are
+        # the maxima of the blocks (each last > first).
+        bounds = np.empty(2 * len(owner), dtype=np.int64)
+        bounds[0::2] = first
+        bounds[1::2] = last
+        longest = np.maximum.reduceat(padded, bounds)[0::2]
+        seen = longest > nearest_m[owner]
+        self._hit_blocks(ranges, first[seen], last[seen], owner[seen], dx, dy, c)
 
     def _hit_blocks(
         self,

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from vinenav.behaviors import GiveWayAction
-from vinenav.behaviors.give_way import CLEAR_S, RESUME_S, lane_objects, seen_before
+from vinenav.behaviors.give_way import CLEAR_S, RESUME_S, free_room_m, lane_objects, seen_before
 from vinenav.bt import Blackboard, BtContext, Status
 from vinenav.bt.errors import TreeError
 from vinenav.core.bus import Bus
@@ -111,6 +111,66 @@ def test_an_obstacle_that_stays_is_waited_for_once_then_left_to_the_navigation(e
         t = round(t + 0.1, 1)
     states = [_step(env, round(t + 0.1 * k, 1), [(2.2, 0.0, 0.25)]) for k in range(4)]
     assert states == [F, F, R, R]
+
+
+def _silhouette_half_m(distance_m: float, radius_m: float) -> float:
+    """Half the width across the row of a circle seen from the origin: its tangent
+    points lie r·√(d² − r²)/d off the line of sight."""
+    return radius_m * math.sqrt(distance_m**2 - radius_m**2) / distance_m
+
+
+def _stops(bus: Bus) -> list[str]:
+    heard: list[str] = []
+    bus.subscribe("/safety_stop", lambda msg: heard.append(msg.data))
+    return heard
+
+
+def test_an_obstacle_with_no_room_beside_it_stops_the_run_after_the_wait(env: Any) -> None:
+    node, bus = env[0], env[1]
+    heard = _stops(bus)
+    # 0.45 m in radius on the centre, 1.8 m ahead: 1.1 − 0.436 = 0.664 m free either
+    # side, less than the lane's 2 · (0.2159 + 0.15) = 0.732 m.
+    bin_ = (1.8, 0.0, 0.45)
+    seen = [_step(env, round(0.1 * k, 1), [bin_]) for k in range(300)]  # 30 s
+    assert all(s is R for s in seen[2:])  # waited, then held: never left to the NavBT
+    # The outermost beam that hits lies up to one 0.25° step inside the tangent, where
+    # a grazing ray's hit falls back by up to 2.7 cm across (r 0.45 m at 1.8 m).
+    free = HALF_CORRIDOR_M - _silhouette_half_m(1.8, 0.45)
+    assert node.room_m is not None
+    assert free <= node.room_m <= free + 0.03
+    assert len(heard) == 1
+    assert heard[0].startswith("blocked_row: ")
+    assert "1.35 m ahead" in heard[0]  # the bin's near face, 1.8 − 0.45
+    assert f"{node.room_m:.2f} m free beside it, 0.73 m needed" in heard[0]
+
+
+def test_an_obstacle_with_room_beside_it_is_passed_even_with_leaves_in_the_gap(
+    env: Any,
+) -> None:
+    node, bus = env[0], env[1]
+    heard = _stops(bus)
+    # 0.3 m in radius on the centre: 1.1 − 0.296 = 0.804 m free either side. Leaves
+    # in every other scan stand in both gaps; the widest of three scans counts.
+    bin_, leaves = (1.8, 0.0, 0.3), [(1.6, 0.7, 0.03), (1.6, -0.7, 0.03)]
+    seen = [_step(env, round(0.1 * k, 1), [bin_, *leaves] if k % 2 else [bin_]) for k in range(260)]
+    assert all(s is R for s in seen[2:202])
+    assert all(s is F for s in seen[203:])  # the NavBT's to pass
+    free = HALF_CORRIDOR_M - _silhouette_half_m(1.8, 0.3)
+    assert node.room_m is not None
+    assert free <= node.room_m <= free + 0.03
+    assert heard == []
+
+
+def test_the_free_room_is_the_widest_gap_between_the_walls() -> None:
+    # Walls at ±1.0 m; points across the row at −0.6 and 0.2 (an object 0.8 m wide seen
+    # as its two edges) and one at 0.9: gaps 0.4, 0.8, 0.7, 0.1 → 0.8. Points outside
+    # the stretch (0.5, 2.5] or outside the walls' lines do not count.
+    along = np.array([1.0, 1.0, 2.0, 3.0, 0.4, 1.0, 1.5])
+    across = np.array([-0.6, 0.2, 0.9, 0.0, 0.5, 1.2, -1.3])
+    room = free_room_m(along, across, from_m=0.5, to_m=2.5, half_corridor_m=1.0)
+    assert room == pytest.approx(0.8)
+    empty = free_room_m(along[:0], across[:0], from_m=0.5, to_m=2.5, half_corridor_m=1.0)
+    assert empty == 2.0
 
 
 def test_leaves_and_grass_in_the_corridor_do_not_stop_the_robot(env: Any) -> None:

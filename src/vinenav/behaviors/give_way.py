@@ -21,9 +21,15 @@ the first child of a ReactiveFallback before ``Nav2ClientAction``, so RUNNING ha
 the navigation (its goal is cancelled, the robot stops) and FAILURE lets it drive. A
 person leaves and the robot drives on from where it waited, along the row's centre.
 An obstacle still there after ``max_wait_s`` (a bin, a fallen branch) is the NavBT's
-again: the planner passes it where the corridor leaves room, or the navigation fails
-(a stop); the next obstacle is waited for once the lane has been clear for
-``CLEAR_S``.
+again when the corridor leaves room beside it: a band free of returns between the
+walls' lines, from ``ROOM_BEHIND_M`` before its near face to ``ROOM_BEYOND_M`` past
+it, as wide as the lane (the footprint and
+``clearance_m`` either side; the widest of the last ``PERSIST_SCANS`` scans, so a leaf
+in one scan does not close it). The planner then passes it; the next obstacle is
+waited for once the lane has been clear for ``CLEAR_S``. Without that room the node
+stops the run: it publishes a ``blocked_row`` stop on ``/safety_stop``
+(:mod:`vinenav.behaviors.safety`) and keeps holding the robot (RUNNING) — squeezing
+past with centimetres to spare is how a robot ends in the canopy.
 
 Outside in-row mode, without row lines, scan or TF the node returns FAILURE: it never
 holds the robot on what it cannot see (the other safety nodes stop a robot that has
@@ -49,6 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vinenav.behaviors.goals import GoalComputationError, row_axes
+from vinenav.behaviors.safety import BLOCKED_ROW, SafetyStop, stop_topic_port
 from vinenav.behaviors.turns import TurnPlan
 from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, NodeKind, Status
@@ -73,6 +80,9 @@ RESUME_S = 0.5
 #: s, after a wait that ran out, the lane clear this long ends the pass: the next
 #: obstacle is waited for again.
 CLEAR_S = 2.0
+#: m, the room beside an object is measured from this far before its near face to
+#: ``ROOM_BEYOND_M`` past it (its depth is hidden behind the face).
+ROOM_BEHIND_M, ROOM_BEYOND_M = 0.25, 0.5
 
 
 def lane_objects(
@@ -106,6 +116,22 @@ def lane_objects(
     return out
 
 
+def free_room_m(
+    along_m: FloatArray,
+    across_m: FloatArray,
+    *,
+    from_m: float,
+    to_m: float,
+    half_corridor_m: float,
+) -> float:
+    """The widest band across the corridor free of points (m): the points (lane axes)
+    with ``from_m < along ≤ to_m`` between the walls' lines ``across = ±half_corridor_m``
+    cut the corridor's width into free intervals; the widest one's width."""
+    inside = (along_m > from_m) & (along_m <= to_m) & (np.abs(across_m) < half_corridor_m)
+    edges = np.sort(np.concatenate(([-half_corridor_m, half_corridor_m], across_m[inside])))
+    return float(np.diff(edges).max())
+
+
 def seen_before(points: FloatArray, history: list[FloatArray]) -> bool:
     """True when one of ``points`` (K, 2) has a point within ``MATCH_M`` in every
     earlier set of ``history`` (the same object, scan after scan)."""
@@ -120,7 +146,8 @@ def seen_before(points: FloatArray, history: list[FloatArray]) -> bool:
 
 class GiveWayAction(BtNode):
     """RUNNING while something stands in the row ahead, up to ``max_wait_s`` (see the
-    module docstring); FAILURE when the way is clear or the wait is over.
+    module docstring); FAILURE when the way is clear or the wait is over with room to
+    pass; after the wait without room, a ``blocked_row`` stop and RUNNING.
 
     Ports:
         inrow (in, bool, default ``{inrow}``): the navigation mode key; FAILURE off it.
@@ -134,10 +161,11 @@ class GiveWayAction(BtNode):
             person of the ``person`` fault stands 10 s, and walks in and out in ≤ 2 s.
         lines_topic (in, str, default ``/row_lines``), scan_topic (in, str, default
             ``/scan``), robot_frame (in, str, default ``base_link``), odom_frame (in,
-            str, default ``odom``).
+            str, default ``odom``), stop_topic (in, str, default ``/safety_stop``).
 
     Services: Bus, TfBuffer, Clock; TurnPlan (optional). ``waits_s`` lists each
-    finished wait's length (s) and ``waiting`` says whether one is going on.
+    finished wait's length (s), ``waiting`` says whether one is going on and
+    ``room_m`` is the free band beside the obstacle the last wait ran out behind.
     """
 
     KIND: ClassVar[NodeKind] = NodeKind.ACTION
@@ -152,6 +180,7 @@ class GiveWayAction(BtNode):
         input_port("scan_topic", str, default="/scan", description="LaserScan"),
         input_port("robot_frame", str, default="base_link", description="robot frame"),
         input_port("odom_frame", str, default="odom", description="odometry frame"),
+        stop_topic_port(),
     )
 
     def on_setup(self, context: BtContext) -> None:
@@ -170,8 +199,14 @@ class GiveWayAction(BtNode):
         self._last_blocked_s = -math.inf
         self._wait_from_s: float | None = None
         self._passing = False
+        self._rooms: deque[float] = deque(maxlen=PERSIST_SCANS)
+        self._object_ahead_m = math.nan
+        self._stopped = False
         #: s, each finished wait's length.
         self.waits_s: list[float] = []
+        #: m, the free band beside the obstacle when the last wait ran out (None: no wait
+        #: has run out, or no scan measured it).
+        self.room_m: float | None = None
 
     @property
     def waiting(self) -> bool:
@@ -226,12 +261,15 @@ class GiveWayAction(BtNode):
             self._blocked = False
             return
         offset = 0.5 * (axes.d0_m - axes.d1_m)  # the row's centre, left of the robot
+        half_corridor = 0.5 * (axes.d0_m + axes.d1_m)  # the walls' lines from the centre
         # Only the beams that can reach the lane are projected, straight into the lane's
         # axes: a beam at angle θ in the laser's frame runs at θ + d from the lane's
         # axis, d = yaw_laser − h (h: the row's heading from the robot's), and
         # cos(θ + d), sin(θ + d) come by the sum formulas from the beams' cos θ, sin θ:
         # the scan's geometry, computed once.
-        reach = math.hypot(ahead_m, half_lane_m + abs(offset)) + math.hypot(laser.x_m, laser.y_m)
+        # During a wait the whole corridor's width is measured for the room beside.
+        half_band = max(half_lane_m, half_corridor) if self.waiting else half_lane_m
+        reach = math.hypot(ahead_m, half_band + abs(offset)) + math.hypot(laser.x_m, laser.y_m)
         near = valid_beams(scan) & (scan.ranges <= reach)
         h = wrap_angle(axes.heading_rad - robot.yaw_rad)
         ch, sh = math.cos(h), math.sin(h)
@@ -244,6 +282,20 @@ class GiveWayAction(BtNode):
         keep = lane_objects(
             along, across, ahead_m=ahead_m, half_lane_m=half_lane_m, min_width_m=min_width_m
         )
+        if self.waiting:
+            if keep.any():
+                self._object_ahead_m = float(along[keep].min())
+            if math.isfinite(self._object_ahead_m):
+                # Beside the object only: over a short stretch a curved row or a
+                # heading a little off does not bring the walls' points inwards.
+                room = free_room_m(
+                    along,
+                    across,
+                    from_m=max(0.0, self._object_ahead_m - ROOM_BEHIND_M),
+                    to_m=self._object_ahead_m + ROOM_BEYOND_M,
+                    half_corridor_m=half_corridor,
+                )
+                self._rooms.append(room)
         # The objects' points into odom: lane axes → robot (rotate by h) → odom.
         a_k, c_k = along[keep], across[keep] + offset
         bx, by = a_k * ch - c_k * sh, a_k * sh + c_k * ch
@@ -277,15 +329,36 @@ class GiveWayAction(BtNode):
         if self._wait_from_s is None:
             return Status.FAILURE
         if now - self._wait_from_s > max_wait + 1e-9:
+            needed = 2.0 * (self._half_width_m + clearance)
+            if self._stopped or self._no_room(needed):
+                return Status.RUNNING  # the run is stopped; the robot stays where it is
             self._end_wait(now)
-            self._passing = True  # still there: the NavBT's to pass, or to fail on
+            self._passing = True  # still there, with room beside it: the NavBT's to pass
             return Status.FAILURE
         if clear_s >= RESUME_S - 1e-9:
             self._end_wait(now)  # they left: drive on
             return Status.FAILURE
         return Status.RUNNING
 
+    def _no_room(self, needed_m: float) -> bool:
+        """After a wait ran out: publish a ``blocked_row`` stop and say True when the
+        widest free band of the last scans is narrower than ``needed_m``."""
+        self.room_m = max(self._rooms) if self._rooms else None
+        if self.room_m is None or self.room_m >= needed_m - 1e-9:
+            return False
+        stop = SafetyStop(
+            BLOCKED_ROW,
+            self.node_path,
+            f"an obstacle {self._object_ahead_m:.2f} m ahead stayed in the row for the"
+            f" whole wait, {self.room_m:.2f} m free beside it, {needed_m:.2f} m needed",
+        )
+        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
+        self._stopped = True
+        return True
+
     def _end_wait(self, now_s: float) -> None:
         if self._wait_from_s is not None:
             self.waits_s.append(now_s - self._wait_from_s)
         self._wait_from_s = None
+        self._rooms.clear()
+        self._object_ahead_m = math.nan

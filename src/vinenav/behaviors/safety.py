@@ -48,7 +48,8 @@ SAFETY_STOP_TOPIC = "/safety_stop"
 #: The ``failure_reason`` of each safety stop.
 LOST_ROW = "lost_row"
 GEOFENCE = "geofence"
-SAFETY_REASONS: tuple[str, ...] = (LOST_ROW, GEOFENCE)
+BLOCKED_ROW = "blocked_row"
+SAFETY_REASONS: tuple[str, ...] = (LOST_ROW, GEOFENCE, BLOCKED_ROW)
 
 
 @dataclass(frozen=True, slots=True)

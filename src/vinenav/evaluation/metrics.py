@@ -21,8 +21,9 @@ vineyard"):
 - success: every target row covered, in order, inside the allowed area, no
   collision, and the mission ended by its own condition. Otherwise
   ``failure_reason`` is the first that applies of: ``collision`` / ``left_field`` /
-  ``wrong_row`` (whichever happened first), ``lost_row`` / ``geofence`` (the main
-  tree's safety layer stopped the robot; ``failure_at`` is where it came to rest),
+  ``wrong_row`` (whichever happened first), ``lost_row`` / ``geofence`` /
+  ``blocked_row`` (the main tree's safety layer stopped the robot; ``failure_at`` is
+  where it came to rest),
   ``stalled`` (the operator ended a run whose robot stood still; ``failure_at`` is
   where it stood), ``error``, ``timeout``, ``world_has_fewer_rows``, ``incomplete_coverage``.
 """
@@ -40,7 +41,7 @@ from vinenav.evaluation.line_metrics import row_line_metrics
 from vinenav.evaluation.turn_metrics import turn_metrics
 from vinenav.io.config import ConfigModel
 from vinenav.mission.operator import first_violation
-from vinenav.mission.record import EndedBy, RunRecord
+from vinenav.mission.record import SAFETY_STOPS, EndedBy, RunRecord
 from vinenav.sim.config import RobotConfig
 from vinenav.world.model import Row, World
 from vinenav.world.truth import FieldTruth, IntArray
@@ -54,6 +55,7 @@ FAILURE_REASONS: tuple[str, ...] = (
     "wrong_row",
     "lost_row",
     "geofence",
+    "blocked_row",
     "stalled",
     "error",
     "timeout",
@@ -166,7 +168,7 @@ def _failure(
         return violation.kind, where
     if record.ended_by in (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW):
         return str(record.ended_by.value), None
-    if record.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE, EndedBy.STALLED) and len(xy):
+    if (record.ended_by in SAFETY_STOPS or record.ended_by is EndedBy.STALLED) and len(xy):
         rest = {"t_s": float(record.t_s[-1]), "x_m": float(xy[-1, 0]), "y_m": float(xy[-1, 1])}
         return str(record.ended_by.value), rest
     if record.ended_by is not EndedBy.MISSION_COMPLETE:

@@ -83,6 +83,7 @@ def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
         EndedBy.WRONG_ROW,
         EndedBy.LOST_ROW,
         EndedBy.GEOFENCE,
+        EndedBy.BLOCKED_ROW,
         EndedBy.STALLED,
     )
     if record.ended_by in stops and len(xy):

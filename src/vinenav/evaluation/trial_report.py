@@ -44,6 +44,7 @@ _REASON_COLOURS = {
     "wrong_row": "#9467bd",
     "timeout": "#1f77b4",
     "stalled": "#17becf",
+    "blocked_row": "#bcbd22",
     "error": "#8c564b",
     "incomplete_coverage": "#e377c2",
 }

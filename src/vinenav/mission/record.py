@@ -53,9 +53,17 @@ class EndedBy(StrEnum):
     GEOFENCE = "geofence"
     """The main BT's safety layer stopped the robot before a trustworthy fix crossed the
     field outline grown by the headland (behaviors.geofence)."""
+    BLOCKED_ROW = "blocked_row"
+    """The main BT stopped the robot behind an obstacle that stayed in its row past the
+    wait, with no room to pass it (behaviors.give_way)."""
     STALLED = "stalled"
     """The operator ended the run: the robot had not moved ``stall_distance_m`` for
     ``stall_timeout_s`` of sim time (MissionConfig); someone has to walk over."""
+
+
+#: The stops of the main BT's safety layer: the robot is braked to rest and
+#: ``failure_at`` is where it stood.
+SAFETY_STOPS: tuple[EndedBy, ...] = (EndedBy.LOST_ROW, EndedBy.GEOFENCE, EndedBy.BLOCKED_ROW)
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,9 +7,10 @@
              50  main BT (10 Hz, §4.2.2)      90  probe: truth, estimate, mode, row lines
 
 The mission ends when the main BT's end-of-mission condition fires (``/end_of_mission``
-true), when the main BT returns FAILURE after its safety layer published a stop on
-``/safety_stop`` in that tick (``lost_row``, ``geofence``: the run goes on with a zero
-command until the robot is at rest, :mod:`vinenav.behaviors.safety`), when the main BT
+true), when the main BT's safety layer published a stop on ``/safety_stop`` in that
+tick (``lost_row``, ``geofence`` with the tree's FAILURE; ``blocked_row`` while
+``GiveWayAction`` holds the robot: the run goes on with a zero command until the robot
+is at rest, :mod:`vinenav.behaviors.safety`), when the main BT
 returns FAILURE otherwise (an error naming the failing node),
 at the first collision, when the operator stops the robot
 (:mod:`~vinenav.mission.operator`: it left the field or entered a row out of
@@ -36,7 +37,7 @@ from vinenav.core.messages import Bool, String, Twist
 from vinenav.io.recorder import Recorder
 from vinenav.mission.operator import OperatorWatch
 from vinenav.mission.probe import RunProbe
-from vinenav.mission.record import CollisionRecord, EndedBy, RunRecord
+from vinenav.mission.record import SAFETY_STOPS, CollisionRecord, EndedBy, RunRecord
 from vinenav.mission.scenarios import TeleopWindow, teleop_plan
 from vinenav.mission.spec import MissionError, MissionSpec
 from vinenav.mission.stack import MissionStack, load_mission_world
@@ -181,10 +182,13 @@ class _Mission:
         ):
             self.bus.publish(BT_TRACE_TOPIC, String(trace_json(trace[-1])))
         self.bus.publish(MODE_TOPIC, String("inrow" if self._inrow() else "endrow"))
+        stop = self._safety_stop()
         if status is not Status.FAILURE:
+            if stop is not None:  # a node that holds the robot (RUNNING) and stops the run
+                self.ended_by = EndedBy(stop.reason)
+                self.error = f"safety stop at {stop.node_path}: {stop.detail}"
             return
         end = self.bus.latest(END_OF_MISSION_TOPIC, Bool)
-        stop = self._safety_stop()
         if end is not None and end.data:
             self.ended_by = EndedBy.MISSION_COMPLETE
         elif stop is not None:
@@ -241,7 +245,7 @@ class _Mission:
                 self.stack.executor.run_until(min(self.clock.now_s + period_s, timeout))
                 if progress is not None:
                     progress(self._progress())
-            if self.ended_by in (EndedBy.LOST_ROW, EndedBy.GEOFENCE):
+            if self.ended_by in SAFETY_STOPS:
                 self._brake()
         except Exception as err:  # the record keeps the failure; the caller reports it
             self.ended_by = EndedBy.ERROR

@@ -22,13 +22,15 @@ node                               kind        what it does
 ``InsideGeofenceCondition``        Condition   a trustworthy fix stays inside the outline
                                                grown by the headland, else ``geofence``
 ``GiveWayAction``                  Action      RUNNING while an object stands in the row
-                                               ahead, ``max_wait_s`` at most (issue 13)
+                                               ahead, ``max_wait_s`` at most; then
+                                               ``blocked_row`` without room (issue 13)
 =================================  ==========  =============================================
 
 ``RowInSightCondition``, ``RowLengthCondition`` and ``InsideGeofenceCondition`` are
 the safety layer (:mod:`~vinenav.behaviors.safety`,
 :mod:`~vinenav.behaviors.geofence`): a stopping node publishes its reason on
 ``/safety_stop`` and fails, and the mission ends the run with the robot at rest.
+``GiveWayAction`` stops a run the same way but keeps holding the robot (RUNNING).
 
 Trees (package data, BT.CPP v4 XML): ``trees/main_gnss.xml`` (baseline, Fig.
 3.8–3.10), ``trees/main_lidar.xml`` (position agnostic, Fig. 3.12–3.14) and

@@ -23,6 +23,28 @@ def assert_same(fast: np.ndarray, ref: np.ndarray) -> None:
     assert np.max(np.abs(fast[finite] - ref[finite]), initial=0.0) <= 1e-9
 
 
+def assert_random_scenes_same(
+    seed: int, *, scenes: int, most_circles: int, half_m: float, angles: np.ndarray
+) -> None:
+    """Random circles in a square of half side ``half_m`` seen from random poses near
+    its centre: the caster equals brute force in every scene."""
+    rng = np.random.default_rng(seed)
+    for _ in range(scenes):
+        n = int(rng.integers(1, most_circles))
+        circles = np.column_stack(
+            [
+                rng.uniform(-half_m, half_m, n),
+                rng.uniform(-half_m, half_m, n),
+                rng.uniform(0.01, 1.5, n),
+            ]
+        )
+        pose = Pose2D(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
+        assert_same(
+            cast_ranges(circles, pose, angles, 30.0),
+            reference_ranges(circles, pose, angles, 30.0),
+        )
+
+
 @pytest.mark.parametrize(
     "world",
     [
@@ -86,32 +108,12 @@ def test_culling_on_every_scan_equals_brute_force(
     a near one's grazing return must still be found."""
     monkeypatch.setattr(lidar, "_CULL_MIN_PAIRS", 0)
     monkeypatch.setattr(lidar, "_NEAR_M", near_m)
-    rng = np.random.default_rng(17)
-    for _ in range(40):
-        n = int(rng.integers(1, 200))
-        circles = np.column_stack(
-            [rng.uniform(-8, 8, n), rng.uniform(-8, 8, n), rng.uniform(0.01, 1.5, n)]
-        )
-        pose = Pose2D(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
-        assert_same(
-            cast_ranges(circles, pose, ANGLES, 30.0),
-            reference_ranges(circles, pose, ANGLES, 30.0),
-        )
+    assert_random_scenes_same(17, scenes=40, most_circles=200, half_m=8.0, angles=ANGLES)
 
 
 def test_fast_caster_equals_brute_force_random_circles_full_circle() -> None:
-    rng = np.random.default_rng(5)
     angles = beam_angles(2.0 * math.pi, 720)
-    for _ in range(30):
-        n = int(rng.integers(1, 60))
-        circles = np.column_stack(
-            [rng.uniform(-5, 5, n), rng.uniform(-5, 5, n), rng.uniform(0.01, 1.5, n)]
-        )
-        pose = Pose2D(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi))
-        assert_same(
-            cast_ranges(circles, pose, angles, 30.0),
-            reference_ranges(circles, pose, angles, 30.0),
-        )
+    assert_random_scenes_same(5, scenes=30, most_circles=60, half_m=5.0, angles=angles)
 
 
 def test_no_return_is_inf() -> None:

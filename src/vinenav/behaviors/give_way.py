@@ -23,10 +23,10 @@ person leaves and the robot drives on from where it waited, along the row's cent
 An obstacle still there after ``max_wait_s`` (a bin, a fallen branch) is the NavBT's
 again when the corridor leaves room beside it: a band free of returns between the
 walls' lines, from ``ROOM_BEHIND_M`` before its near face to ``ROOM_BEYOND_M`` past
-it, as wide as the lane (the footprint and
-``clearance_m`` either side; the widest of the last ``PERSIST_SCANS`` scans, so a leaf
-in one scan does not close it). The planner then passes it; the next obstacle is
-waited for once the lane has been clear for ``CLEAR_S``. Without that room the node
+it, as wide as the lane (the footprint and ``clearance_m`` either side; the widest
+of the last ``PERSIST_SCANS`` scans, so a leaf in one scan does not close it). The
+planner then passes it; the next obstacle is waited for once the lane has been
+clear for ``CLEAR_S``. Without that room the node
 stops the run: it publishes a ``blocked_row`` stop on ``/safety_stop``
 (:mod:`vinenav.behaviors.safety`) and keeps holding the robot (RUNNING) — squeezing
 past with centimetres to spare is how a robot ends in the canopy.

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from vinenav.core.geometry import Pose2D
-from vinenav.mission.record import EndedBy, RunRecord
+from vinenav.mission.record import SAFETY_STOPS, EndedBy, RunRecord
 from vinenav.world import World
 from vinenav.world.figure import draw_world
 from vinenav.world.truth import FieldTruth
@@ -78,14 +78,7 @@ def draw_trajectory(ax: Any, record: RunRecord, world: World) -> None:
         ax.scatter(
             c[:, 0], c[:, 1], marker="*", s=120, color="#000000", zorder=6, label="collision"
         )
-    stops = (
-        EndedBy.LEFT_FIELD,
-        EndedBy.WRONG_ROW,
-        EndedBy.LOST_ROW,
-        EndedBy.GEOFENCE,
-        EndedBy.BLOCKED_ROW,
-        EndedBy.STALLED,
-    )
+    stops = (EndedBy.LEFT_FIELD, EndedBy.WRONG_ROW, *SAFETY_STOPS, EndedBy.STALLED)
     if record.ended_by in stops and len(xy):
         ax.scatter(
             xy[-1:, 0],

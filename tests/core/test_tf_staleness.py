@@ -34,6 +34,17 @@ def test_oldest_stamp_is_the_stalest_non_static_edge_on_the_path() -> None:
         tf.oldest_stamp_s("map", "nowhere")
 
 
+def test_shifted_stamps_move_every_non_static_edge_and_its_age() -> None:
+    tf = _tree()
+    assert tf.oldest_stamp_s("map", "base_link") == 2.0  # cached, then shifted
+    tf.shift_stamps(-1.5)
+    assert tf.oldest_stamp_s("map", "base_link") == 0.5
+    assert tf.stamp_s("odom", "base_link") == 1.5
+    assert tf.oldest_stamp_s("local", "laser") == -0.5
+    assert tf.oldest_stamp_s("base_link", "laser") == math.inf  # the static edge stays
+    assert tf.lookup("map", "base_link") == Pose2D(1.5, 0.0, 0.0)
+
+
 def test_robot_pose_is_lost_when_tf_is_older_than_the_tolerance() -> None:
     tf = _tree()
     clock = Clock()

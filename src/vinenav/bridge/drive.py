@@ -284,7 +284,13 @@ class DriveSession:
         return True
 
     def _attach(self) -> None:
-        self.source.restart()
+        # Stack time 0 is now. The messages latched while waiting are stamped on the old
+        # time base, later by the whole wait: a fix from before and one from after
+        # would read as a few ms apart (the geofence saw a robot at rest run at the
+        # fence). The stack starts with none; TF keeps its transforms, restamped.
+        shift_s = self.source.restart()
+        self.bus.forget_latest()
+        self.tf.shift_stamps(-shift_s)
         self.watchdog.reset(0.0)
         self.stack.attach(self.executor)
         for monitor, priority in zip(self.monitors, (39, 49), strict=True):

@@ -52,10 +52,14 @@ class WallTime:
     def poll(self) -> None:
         """Nothing to take: the wall clock is read on demand."""
 
-    def restart(self) -> None:
-        """Stack time 0 is now; ROS time of stack time 0 the system time now."""
+    def restart(self) -> float:
+        """Stack time 0 is now; ROS time of stack time 0 the system time now. Returns
+        how far (s) stack time 0 moved: stamps converted before are that much late."""
         self._start_ns = time.monotonic_ns()
-        self.time_base.origin_ns = time.time_ns()
+        origin_ns = time.time_ns()
+        shift_ns = origin_ns - self.time_base.origin_ns
+        self.time_base.origin_ns = origin_ns
+        return shift_ns / NS_PER_S
 
     def now_s(self) -> float:
         """Stack time now (s)."""
@@ -92,10 +96,14 @@ class SimTime:
         still when its source dies; the watchdog needs this to notice."""
         return None if self._heard_wall_s is None else time.monotonic() - self._heard_wall_s
 
-    def restart(self) -> None:
-        """Stack time 0 is the newest ``/clock``."""
-        if self._latest_ns is not None:
-            self.time_base.origin_ns = self._latest_ns
+    def restart(self) -> float:
+        """Stack time 0 is the newest ``/clock``. Returns how far (s) stack time 0
+        moved: stamps converted before are that much late."""
+        if self._latest_ns is None:
+            return 0.0
+        shift_ns = self._latest_ns - self.time_base.origin_ns
+        self.time_base.origin_ns = self._latest_ns
+        return shift_ns / NS_PER_S
 
     def now_s(self) -> float:
         """Stack time of the newest ``/clock`` (0 before the first)."""

@@ -57,6 +57,11 @@ class Bus:
             )
         return msg
 
+    def forget_latest(self) -> None:
+        """Drop the latched messages (types, counts and subscribers stay): what was
+        received before a restart of the time base is stamped on the old one."""
+        self._latest.clear()
+
     def subscribe(self, topic: str, callback: Callback) -> None:
         """Call ``callback(msg)`` on every future message of ``topic``."""
         self._subscribers.setdefault(topic, []).append(callback)

@@ -65,6 +65,14 @@ class TfBuffer:
             for listener in self._listeners:
                 listener(msg, static)
 
+    def shift_stamps(self, delta_s: float) -> None:
+        """Add ``delta_s`` to the stamps of the non-static transforms: the same instants
+        on a time base whose zero moved by −``delta_s``."""
+        for child, static in self._static.items():
+            if not static:
+                self._stamp_s[child] += delta_s
+        self._oldest.clear()
+
     def listen(self, listener: TfListener) -> None:
         """Call ``listener(transform, is_static)`` on every future ``set_transform``."""
         self._listeners.append(listener)

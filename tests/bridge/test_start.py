@@ -4,8 +4,8 @@ on the time base it had while it waited.
 While ``vinenav drive`` waits for the robot it converts stamps with a time base whose
 zero is the first ``/clock`` (or its start, on wall time); at the start the zero moves
 to now. A message latched before would then be stamped in the stack's future by the
-whole wait — the geofence once read a fix from before and one from after as 3 ms
-apart and stopped a robot at rest ("the fix heads 4.50 m beyond the field outline").
+whole wait — the geofence once read a fix from before and one from after as a few
+ms apart and stopped a robot at rest ("the fix heads 4.50 m beyond the field outline").
 """
 
 from __future__ import annotations

@@ -192,8 +192,6 @@ class GiveWayAction(BtNode):
             plan.half_width_m if plan is not None else max(abs(y) for _x, y in JACKAL_FOOTPRINT)
         )
         self._history: deque[FloatArray] = deque(maxlen=PERSIST_SCANS)
-        self._trig_key: tuple[float, float, int] | None = None
-        self._trig: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
         self._last_stamp_s = -math.inf
         self._blocked = False
         self._last_blocked_s = -math.inf
@@ -216,14 +214,6 @@ class GiveWayAction(BtNode):
     def wait_so_far_s(self, now_s: float) -> float:
         """How long the wait going on has lasted at ``now_s`` (0 without one)."""
         return 0.0 if self._wait_from_s is None else now_s - self._wait_from_s
-
-    def _beam_trig(self, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
-        """cos θ, sin θ of the scan's beam angles, kept while its geometry holds."""
-        key = (scan.angle_min_rad, scan.angle_increment_rad, len(scan.ranges))
-        if self._trig_key != key:
-            angles = scan.angles_rad()
-            self._trig_key, self._trig = key, (np.cos(angles), np.sin(angles))
-        return self._trig
 
     def _numbers(self) -> tuple[float, float, float, float]:
         ahead = float(self.get_input("ahead_m"))
@@ -274,7 +264,7 @@ class GiveWayAction(BtNode):
         h = wrap_angle(axes.heading_rad - robot.yaw_rad)
         ch, sh = math.cos(h), math.sin(h)
         d = laser.yaw_rad - h
-        cos_a, sin_a = self._beam_trig(scan)
+        cos_a, sin_a = scan.beam_trig()
         r, ca, sa = scan.ranges[near], cos_a[near], sin_a[near]
         cb, sb = ca * math.cos(d) - sa * math.sin(d), sa * math.cos(d) + ca * math.sin(d)
         along = (laser.x_m * ch + laser.y_m * sh) + r * cb

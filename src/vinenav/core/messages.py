@@ -57,6 +57,27 @@ class LaserScan:
             len(self.ranges), dtype=np.float64
         )
 
+    def beam_trig(self) -> tuple[FloatArray, FloatArray]:
+        """cos and sin of :meth:`angles_rad`, read-only, shared by every scan of the same
+        geometry (a sensor's scans all have one: computed once, not per consumer)."""
+        key = (self.angle_min_rad, self.angle_increment_rad, len(self.ranges))
+        trig = _BEAM_TRIG.get(key)
+        if trig is None:
+            if len(_BEAM_TRIG) >= _BEAM_TRIG_KEPT:
+                _BEAM_TRIG.clear()
+            angles = self.angles_rad()
+            trig = (np.cos(angles), np.sin(angles))
+            for values in trig:
+                values.setflags(write=False)
+            _BEAM_TRIG[key] = trig
+        return trig
+
+
+#: cos, sin of the beam angles by scan geometry (angle_min, increment, beams).
+_BEAM_TRIG: dict[tuple[float, float, int], tuple[FloatArray, FloatArray]] = {}
+#: Geometries kept at once: one per LiDAR, a few for tests that vary them.
+_BEAM_TRIG_KEPT = 8
+
 
 @dataclass(frozen=True, slots=True)
 class Twist:

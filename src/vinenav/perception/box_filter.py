@@ -47,16 +47,9 @@ def valid_beams(scan: LaserScan) -> BoolArray:
     return valid
 
 
-def beam_points(
-    scan: LaserScan, T_frame_laser: Pose2D, trig: tuple[FloatArray, FloatArray] | None = None
-) -> FloatArray:
-    """Every beam's end point in the target frame, (n_beams, 2); invalid beams give NaN/inf.
-
-    ``trig`` = (cos, sin) of the beam angles, when the caller keeps them between scans.
-    """
-    if trig is None:
-        angles = scan.angles_rad()
-        trig = (np.cos(angles), np.sin(angles))
+def beam_points(scan: LaserScan, T_frame_laser: Pose2D) -> FloatArray:
+    """Every beam's end point in the target frame, (n_beams, 2); invalid beams give NaN/inf."""
+    trig = scan.beam_trig()
     c, s = math.cos(T_frame_laser.yaw_rad), math.sin(T_frame_laser.yaw_rad)
     r = scan.ranges
     with np.errstate(invalid="ignore"):

@@ -71,7 +71,7 @@ class RowLineDetector:
         self._corridor = SensedCorridor()
         self.last_em: EmResult | CannotSeparate | None = None
         self._last_nav: FloatArray | None = None
-        self._trig_key: tuple[float, float, int] | None = None
+        self._trig_of: tuple[FloatArray, FloatArray] | None = None
         self._trig: FloatArray = np.zeros((2, 0))
 
     @property
@@ -82,12 +82,11 @@ class RowLineDetector:
         return np.ascontiguousarray(self._last_nav.T)
 
     def _beam_trig(self, scan: LaserScan) -> FloatArray:
-        """(2, n_beams): cos and sin of the beam angles, recomputed when the geometry changes."""
-        key = (scan.angle_min_rad, scan.angle_increment_rad, len(scan.ranges))
-        if self._trig_key != key:
-            angles = scan.angles_rad()
-            self._trig = np.array([np.cos(angles), np.sin(angles)])
-            self._trig_key = key
+        """(2, n_beams): cos and sin of the beam angles (``LaserScan.beam_trig``), stacked
+        once per geometry."""
+        trig = scan.beam_trig()
+        if self._trig_of is not trig:
+            self._trig, self._trig_of = np.array(trig), trig
         return self._trig
 
     @property

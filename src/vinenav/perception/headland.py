@@ -240,9 +240,9 @@ def scan_points_xy(scan: LaserScan, pose: Pose2D) -> FloatArray:
     """(2, N) points of the valid beams of ``scan`` in the frame where its own frame
     sits at ``pose``."""
     valid = valid_beams(scan)
-    angles = scan.angles_rad()[valid]
+    cos_a, sin_a = scan.beam_trig()
     ranges = scan.ranges[valid]
-    return transform_xy(pose, ranges * np.cos(angles), ranges * np.sin(angles))
+    return transform_xy(pose, ranges * cos_a[valid], ranges * sin_a[valid])
 
 
 def scan_headland_view(

@@ -134,7 +134,7 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("last_row", bool, default=False, description="end row: exit goal only"),
         input_port("lidar_end", bool, default=True, description="false: row end from GNSS"),
         input_port("cloud_topic", str, default="/row_walls", description="wall PointCloud2"),
-        input_port("lines_hold_s", float, default=2.0, description="s, goal held without lines"),
+        input_port("lines_hold_s", float, default=2.0, description="s, last lines for missing"),
         stop_topic_port(),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )

@@ -146,14 +146,27 @@ def test_a_main_tree_that_fails_is_an_error_naming_the_failing_node(tmp_path: Pa
 
 def test_a_main_tree_error_gives_the_reason_of_the_leaf_that_said_why(tmp_path: Path) -> None:
     # A fallback fails when every child did; the condition that failed as planned is
-    # noise, the goal updater that had no row lines to work from is the reason.
+    # noise, the frame node that had no transform to copy is the reason.
     metrics = _run_tree(
         tmp_path,
         '<Fallback name="Choose"><AlwaysFailure name="A"/>'
-        '<CustomGoalUpdaterAction name="Goal" inrow="true" frame_id="row" goals="{goals}"/>'
+        '<FixedFramePubNodeAction name="Frame" parent_frame="nowhere" child_frame="base_link"'
+        ' frame_id="row" update="true" transform="{row_transform}"/>'
         "</Fallback>",
     )
-    assert metrics["error"] == "main tree returned FAILURE at M/Choose/Goal (no row lines in 'row')"
+    error = str(metrics["error"])
+    assert error.startswith("main tree returned FAILURE at M/Choose/Frame (no transform: ")
+    assert "nowhere" in error
+
+
+def test_a_goal_updater_without_row_lines_is_a_lost_row_stop(tmp_path: Path) -> None:
+    # No lines with both walls, and none held: the safe stop of the safety layer.
+    metrics = _run_tree(
+        tmp_path,
+        '<CustomGoalUpdaterAction name="Goal" inrow="true" frame_id="row" goals="{goals}"/>',
+    )
+    assert metrics["failure_reason"] == "lost_row"
+    assert metrics["error"] == "safety stop at M/Goal: no row lines in 'row'"
 
 
 def test_a_reader_that_leaves_the_pipe_is_no_traceback() -> None:

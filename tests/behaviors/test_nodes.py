@@ -25,6 +25,7 @@ from vinenav.behaviors import (
     WaypointsError,
     waypoints_from_document,
 )
+from vinenav.behaviors.safety import SAFETY_STOP_TOPIC, SafetyStop
 from vinenav.behaviors.waypoints import row_chords_m
 from vinenav.bt import Blackboard, BtContext, BtNode, Status
 from vinenav.core.bus import Bus
@@ -244,6 +245,38 @@ def _lines(bus: Bus, frame: str = "local") -> None:
         "/row_lines",
         RowLines(Header(0.0, frame), RowLine(0.0, 1.2, 0.0, 20.0), RowLine(0.0, -1.6, 0.0, 20.0)),
     )
+
+
+def test_goal_updater_without_both_walls_stops_with_lost_row(env: Any) -> None:
+    bb, ctx, bus, tf, clock, _nav = env
+    stops: list[SafetyStop | None] = []
+    bus.subscribe(SAFETY_STOP_TOPIC, lambda msg: stops.append(SafetyStop.parse(msg)))
+    tf.set_transform("map", "local", Pose2D(), 0.0)
+    tf.set_transform("local", "base_link", Pose2D(18.0, 0.0, 0.0), 0.0)
+    bb.set("inrow", True)
+    bb.set("row_ends", 0)
+    inrow = _node(CustomGoalUpdaterAction, bb, ctx, inrow="true", frame_id="local")
+    endrow = _node(CustomGoalUpdaterAction, bb, ctx, inrow="false", frame_id="local")
+    _lines(bus)
+    assert _tick(inrow) is S
+    assert stops == []
+    # The right wall is gone (a LiDAR back from a dropout, the filter refilling at a
+    # row's end): the robot does not know where the row is, and stops.
+    left = RowLine(0.0, 1.2, 0.0, 20.0)
+    bus.publish("/row_lines", RowLines(Header(0.1, "local"), left, None))
+    assert _tick(inrow) is F
+    assert [(s.reason, s.detail) for s in stops if s] == [("lost_row", "no row lines in 'local'")]
+    # A turn planned with both walls is driven again on a retry, lines or not.
+    _lines(bus)
+    bb.set("inrow", False)
+    bb.set("row_ends", 1)
+    assert _tick(endrow) is S
+    planned = bb.get("goals")
+    bus.publish("/row_lines", RowLines(Header(0.2, "local"), None, None))
+    clock.advance(5.0)
+    assert _tick(endrow) is S
+    assert bb.get("goals") == planned
+    assert len(stops) == 1
 
 
 def test_goal_updater_inrow_and_endrow(env: Any) -> None:

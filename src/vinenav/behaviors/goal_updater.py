@@ -30,7 +30,6 @@ from vinenav.behaviors.goals import (
     row_axes,
     turn_is_left,
 )
-from vinenav.behaviors.held_lines import HeldLines
 from vinenav.behaviors.row_lines import latest_headland_view
 from vinenav.behaviors.safety import LOST_ROW, SafetyStop, stop_topic_port
 from vinenav.behaviors.turns import (
@@ -97,10 +96,7 @@ class CustomGoalUpdaterAction(BtNode):
         cloud_topic (in, str, default ``/row_walls``): with a TurnPlan, the row's last
             wall cloud, republished when the turn is planned without its points beyond
             the walls' end (:meth:`_cut_walls`).
-        lines_hold_s (in, float, default 2.0): s, ≥ 0; how long the last averaged lines
-            stand in for missing ones (a LiDAR dropout, the filter refilling after it,
-            a wall out of sight for a moment); then a ``lost_row`` stop.
-        stop_topic (in, str, default ``/safety_stop``).
+        stop_topic (in, str, default ``/safety_stop``): where the ``lost_row`` stop goes.
         goals (out, list[PoseStamped], default ``{goals}``).
 
     In a row, the travel direction (the sign of Δx, eq. 3.4) is taken from the
@@ -108,10 +104,9 @@ class CustomGoalUpdaterAction(BtNode):
     to tick (the direction nearer the last one), so it holds along a row that bends
     through the frame's y axis and after a recovery spins the robot. End-row goals are
     computed once per turn (per ``row_ends`` value): a retried end
-    row gets the same goals. Returns SUCCESS with the goals written, computed on the
-    last lines with both walls when the newest lack one (for ``lines_hold_s`` at
-    most); FAILURE without TF, and after a ``lost_row`` stop when the lines stayed
-    missing longer.
+    row gets the same goals (read before the lines: they need none). Returns SUCCESS
+    with the goals written; FAILURE without TF, and after a ``lost_row`` stop without
+    both row lines: the robot does not know where the row is.
     Services: Bus, TfBuffer, optionally a :class:`WaypointList` (for ``auto`` and the
     turn width) and a :class:`TurnPlan` (then ``exit_distance_m`` is the longest exit
     and ``theta_tot_deg`` is not used: a turn always ends turned back along the row).
@@ -134,7 +129,6 @@ class CustomGoalUpdaterAction(BtNode):
         input_port("last_row", bool, default=False, description="end row: exit goal only"),
         input_port("lidar_end", bool, default=True, description="false: row end from GNSS"),
         input_port("cloud_topic", str, default="/row_walls", description="wall PointCloud2"),
-        input_port("lines_hold_s", float, default=2.0, description="s, last lines for missing"),
         stop_topic_port(),
         output_port("goals", list[PoseStamped], default="{goals}", description="computed goals"),
     )
@@ -147,9 +141,6 @@ class CustomGoalUpdaterAction(BtNode):
         self._endrow_goals: list[PoseStamped] = []
         self._inrow_turn: int | None = None
         self._inrow_heading_map_rad = 0.0  # the row's travel direction, in map
-        self._lines = HeldLines(
-            self._bus, self._tf, self._clock, str(self.get_input("lines_topic"))
-        )
         plan = context.get(WaypointList)
         self._plan = plan
         self._turns = context.get(TurnPlan)
@@ -318,12 +309,9 @@ class CustomGoalUpdaterAction(BtNode):
             # goals already passed (RemovePassedGoals).
             self.set_output("goals", list(self._endrow_goals))
             return Status.SUCCESS
-        hold = float(self.get_input("lines_hold_s"))
-        if not hold >= 0.0:
-            raise self.error(f"lines_hold_s must be >= 0, got {hold}")
-        lines = self._lines.get(frame, hold)
-        if lines is None:
-            return self._lost_row(frame, hold)
+        lines = self._bus.latest(str(self.get_input("lines_topic")), RowLines)
+        if lines is None or not lines.valid or lines.header.frame_id != frame:
+            return self._lost_row(f"no row lines in {frame!r}")
         try:
             robot = self._tf.lookup(frame, str(self.get_input("robot_frame")))
             # kept in map: the frame may turn with a bending row (FixedFramePubNodeAction)
@@ -371,14 +359,9 @@ class CustomGoalUpdaterAction(BtNode):
         self.set_output("goals", goals)
         return Status.SUCCESS
 
-    def _lost_row(self, frame: str, hold_s: float) -> Status:
-        """No lines with both walls for longer than ``lines_hold_s``: a ``lost_row`` stop.
-        (The thesis' tree failed at once; a LiDAR silent for two seconds ended the
-        mission as an error when its scans came back and the filter refilled.)"""
-        detail = f"no row lines in {frame!r}"
-        since = self._lines.seen_s
-        if since is not None:
-            detail += f" for {self._clock.now_s - since:.1f} s (lines_hold_s {hold_s:g})"
+    def _lost_row(self, detail: str) -> Status:
+        """A ``lost_row`` stop: without both walls' lines the robot does not know where
+        the row is (the thesis' tree failed here, and the mission ended as an error)."""
         stop = SafetyStop(LOST_ROW, self.node_path, detail)
         self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         return self.fail_with(detail)

@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from vinenav.behaviors.safety import GEOFENCE, SafetyStop, stop_topic_port
+from vinenav.behaviors.safety import GEOFENCE, publish_stop, stop_topic_port
 from vinenav.behaviors.waypoints import WaypointList, WaypointsError, load_waypoints
 from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, NodeKind, Status
@@ -259,11 +259,11 @@ class InsideGeofenceCondition(BtNode):
         self.least_slack_m = min(self.least_slack_m, slack)
         if slack >= 0.0:
             return Status.SUCCESS
-        stop = SafetyStop(
+        publish_stop(
+            self,
+            self._bus,
             GEOFENCE,
-            self.node_path,
             f"the fix heads {outside:.2f} m beyond the field outline, the fence is at "
             f"{headland:g} m (margin_m {margin:g})",
         )
-        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         return Status.FAILURE

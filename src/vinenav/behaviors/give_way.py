@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vinenav.behaviors.goals import GoalComputationError, row_axes
-from vinenav.behaviors.safety import BLOCKED_ROW, SafetyStop, stop_topic_port
+from vinenav.behaviors.safety import BLOCKED_ROW, publish_stop, stop_topic_port
 from vinenav.behaviors.turns import TurnPlan
 from vinenav.bt.context import BtContext
 from vinenav.bt.node import BtNode, NodeKind, Status
@@ -336,13 +336,13 @@ class GiveWayAction(BtNode):
         self.room_m = max(self._rooms) if self._rooms else None
         if self.room_m is None or self.room_m >= needed_m - 1e-9:
             return False
-        stop = SafetyStop(
+        publish_stop(
+            self,
+            self._bus,
             BLOCKED_ROW,
-            self.node_path,
             f"an obstacle {self._object_ahead_m:.2f} m ahead stayed in the row for the"
             f" whole wait, {self.room_m:.2f} m free beside it, {needed_m:.2f} m needed",
         )
-        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         self._stopped = True
         return True
 

@@ -31,7 +31,7 @@ from vinenav.behaviors.goals import (
     turn_is_left,
 )
 from vinenav.behaviors.row_lines import latest_headland_view
-from vinenav.behaviors.safety import LOST_ROW, SafetyStop, stop_topic_port
+from vinenav.behaviors.safety import LOST_ROW, publish_stop, stop_topic_port
 from vinenav.behaviors.turns import (
     TurnPlan,
     TurnShape,
@@ -362,6 +362,5 @@ class CustomGoalUpdaterAction(BtNode):
     def _lost_row(self, detail: str) -> Status:
         """A ``lost_row`` stop: without both walls' lines the robot does not know where
         the row is (the thesis' tree failed here, and the mission ended as an error)."""
-        stop = SafetyStop(LOST_ROW, self.node_path, detail)
-        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
+        publish_stop(self, self._bus, LOST_ROW, detail)
         return self.fail_with(detail)

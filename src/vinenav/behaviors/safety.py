@@ -81,6 +81,13 @@ def stop_topic_port() -> Port:
     )
 
 
+def publish_stop(node: BtNode, bus: Bus, reason: str, detail: str) -> None:
+    """Publish ``node``'s stop (``reason``, what it saw) on its ``stop_topic`` port."""
+    bus.publish(
+        str(node.get_input("stop_topic")), SafetyStop(reason, node.node_path, detail).message()
+    )
+
+
 def odom_pose(node: BtNode, tf: TfBuffer) -> Pose2D | None:
     """The robot in the odometry frame, by ``node``'s ``odom_frame``/``robot_frame``
     ports (None while TF lacks it)."""
@@ -174,13 +181,13 @@ class RowInSightCondition(BtNode):
         self.longest_blind_m = max(self.longest_blind_m, blind)
         if lost <= timeout and blind <= blind_limit:
             return Status.SUCCESS
-        stop = SafetyStop(
+        publish_stop(
+            self,
+            self._bus,
             LOST_ROW,
-            self.node_path,
             f"no wall in sight for {lost:.1f} s and {blind:.2f} m in the row "
             f"(timeout_s {timeout:g}, max_blind_m {blind_limit:g})",
         )
-        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         return Status.FAILURE
 
 
@@ -261,12 +268,12 @@ class RowLengthCondition(BtNode):
         self.longest_row_m = max(self.longest_row_m, driven)
         if driven <= limit:
             return Status.SUCCESS
-        stop = SafetyStop(
+        publish_stop(
+            self,
+            self._bus,
             LOST_ROW,
-            self.node_path,
             f"no end of row {driven:.2f} m from the row's entry (max_row_length_m {limit:.2f})",
         )
-        self._bus.publish(str(self.get_input("stop_topic")), stop.message())
         return Status.FAILURE
 
 

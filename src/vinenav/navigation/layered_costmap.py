@@ -72,10 +72,17 @@ class LayeredCostmap:
         self._cloud_pending = False
         #: Stamp (s) of the last scan folded in, None before the first.
         self.last_scan_stamp_s: float | None = None
+        #: Cleared entirely since the last update (Nav2 ``ObstacleLayer::reset``):
+        #: not current until :meth:`update_costs` has run again.
+        self.was_reset = False
 
     def is_current(self, now_s: float) -> bool:
         """Nav2's ``Costmap2DROS::isCurrent``: the scan source updated within its
-        ``expected_update_rate`` (always, when that is 0 or the layer is off)."""
+        ``expected_update_rate`` (always, when that is 0 or the layer is off), and
+        no whole clearing since the last update (``ObstacleLayer::reset`` sets
+        ``current_`` false until the next ``updateBounds``)."""
+        if self.was_reset:
+            return False
         layer = self.config.obstacle_layer
         if not layer.enabled or layer.expected_update_rate <= 0.0:
             return True
@@ -208,7 +215,12 @@ class LayeredCostmap:
             self._cloud_pending = True
 
     def update_costs(self) -> None:
-        """Recompute the master costs from the layers (InflationLayer last)."""
+        """The map update's last step: the master costs from the layers (InflationLayer
+        last); the map is current again after a whole clearing."""
+        self.was_reset = False
+        self._recost()
+
+    def _recost(self) -> None:
         cm = self.costmap
         infl = self.config.inflation_layer
         if self.config.rolling_window:
@@ -252,7 +264,12 @@ class LayeredCostmap:
             cm.costs[iy0:iy1, ix0:ix1] = np.where(lethal[iy0:iy1, ix0:ix1], 254, 0)
 
     def clear_entirely(self) -> None:
-        """Nav2 ``clear_entirely_*_costmap``: forget every mark of every layer."""
+        """Nav2 ``clear_entirely_*_costmap``: forget every mark of every layer.
+
+        The map is not current again (:meth:`is_current`) until its next update,
+        which re-marks the newest scan (Nav2's observation buffer keeps it).
+        """
+        self.was_reset = True
         self._obstacles[:] = False
         self._cloud[:] = False
         self._lethal[:] = False
@@ -289,7 +306,7 @@ class LayeredCostmap:
         self._obstacles[cleared] = False
         self._refresh_lethal(changed)
         self._dirty.append(changed)
-        self.update_costs()
+        self._recost()  # a region's clearing leaves ``was_reset`` as it was (Nav2)
 
     def _rasterise_cloud(self) -> None:
         cm = self.costmap

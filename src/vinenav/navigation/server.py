@@ -129,6 +129,8 @@ class Navigator:
             self._last_local_update_s = now_s
             robot_local = core.robot_pose(local.frame)
             scans, self._pending_scans = self._pending_scans, []
+            if local.was_reset and not scans and self._latest_scan is not None:
+                scans = [self._latest_scan]  # Nav2 re-marks its buffer's newest scan
             if robot_local is not None:
                 if local.config.rolling_window:
                     local.update_origin(robot_local.x_m, robot_local.y_m)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -29,6 +31,7 @@ class Bench:
             self.bus, self.tf, self.clock, NavigatorConfig(), global_frame="map"
         )
         self.core.local_costmap.update_origin(0.0, 0.0)  # the rolling window around the robot
+        self._updated_s: dict[str, float] = {}
 
     def move(self, robot: Pose2D) -> None:
         self.tf.set_transform("odom", "base_link", robot, self.clock.now_s)
@@ -37,6 +40,15 @@ class Bench:
         """Let ``dt_s`` pass with the robot where it is; localization keeps TF fresh."""
         self.clock.advance(dt_s)
         self.move(self.tf.lookup("odom", "base_link"))
+
+    def update_maps(self) -> None:
+        """Each costmap's update at its ``update_frequency_hz`` (Nav2's map update loop)."""
+        for layered in (self.core.local_costmap, self.core.global_costmap):
+            period_s = 1.0 / layered.config.update_frequency_hz
+            last_s = self._updated_s.get(layered.frame, -math.inf)
+            if self.clock.now_s - last_s >= period_s - 1e-9:
+                self._updated_s[layered.frame] = self.clock.now_s
+                layered.update_costs()
 
     def tree(self, body: str) -> BtTree:
         registry = default_registry()
@@ -189,16 +201,17 @@ def test_is_stuck_after_the_progress_window() -> None:
 def test_default_navbt_recovers_six_times_then_fails() -> None:
     """A goal outside the global costmap: planning can never succeed.
 
-    Per recovery round (robot standing still, no simulator)::
+    Per recovery round (robot standing still, no simulator; the costmaps updated at
+    their rates; "plan …" after a global clearing waits for that map's next update)::
 
         t (s)   root  what runs
-        0.00    R     plan F, ClearGlobal-Context, plan F → Clearing S (retry 1),
-                      plan F → Spin R
+        0.00    R     plan F, ClearGlobal-Context, plan … F → Clearing S (retry 1),
+                      plan … F → Spin R
         10.0x   R     Spin F (timeout) → Wait R          (same tick)
         15.0x   R     Wait S (retry 2) → plan F → BackUp R
         25.1x   R     BackUp F → IsStuck F → Clearing S (retry 3) → plan F → Spin R
         ...                 (Spin, Wait, BackUp, Clearing, Spin, Wait: retry 6)
-        65.xx   F     plan F, no retries left
+        65.xx   F     plan F, no retries left (+ the waits for the map)
     """
     bench = Bench()
     registry = default_registry()
@@ -212,6 +225,7 @@ def test_default_navbt_recovers_six_times_then_fails() -> None:
         if statuses[-1] is not R:
             break
         bench.advance(0.05)
+        bench.update_maps()
     assert statuses[-1] is F
     assert set(statuses[:-1]) == {R}
     ran = [
@@ -224,5 +238,15 @@ def test_default_navbt_recovers_six_times_then_fails() -> None:
     # Nav2 Humble counts every costmap clear (7 context + 3 x 2 subtree), Spin (3)
     # and BackUp (2) as a recovery, not Wait.
     assert bench.core.number_of_recoveries == 7 + 3 * 2 + 3 + 2
+    # After each of the 10 global clearings the planner waits for that map's next
+    # update (1 Hz) before it plans again (planner_server waitForCostmap).
+    events = bench.core.events
+    waits = []
+    for i, e in enumerate(events):
+        if e.kind == "clear" and e.name.startswith("ClearGlobalCostmap"):
+            plan = next(p for p in events[i:] if p.name == "ComputePathThroughPoses")
+            waits.append(plan.t_s - e.t_s)
+    assert len(waits) == 7 + 3
+    assert all(0.0 < w <= 1.0 + 1e-9 for w in waits)
     t_end = bench.clock.now_s
-    assert t_end == pytest.approx(3 * 10.0 + 3 * 5.0 + 2 * 10.0, abs=0.5)
+    assert t_end == pytest.approx(3 * 10.0 + 3 * 5.0 + 2 * 10.0 + sum(waits), abs=0.5)

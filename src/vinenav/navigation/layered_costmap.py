@@ -267,16 +267,16 @@ class LayeredCostmap:
         """Nav2 ``clear_entirely_*_costmap``: forget every mark of every layer.
 
         The map is not current again (:meth:`is_current`) until its next update,
-        which re-marks the newest scan (Nav2's observation buffer keeps it).
+        which marks the newest wall cloud again (and the navigator folds the newest
+        scan): Nav2's observation buffers keep their last observation through a reset.
         """
         self.was_reset = True
         self._obstacles[:] = False
         self._cloud[:] = False
         self._lethal[:] = False
-        self._cloud_xy = np.zeros((0, 2))
         self._cloud_cells = np.zeros(0, dtype=np.intp)
-        self._cloud_version += 1
-        self._cloud_pending = False
+        self._cloud_version += 1  # rolling window: rasterised again at the next update
+        self._cloud_pending = not self.config.rolling_window and len(self._cloud_xy) > 0
         self._dirty.clear()
         self.costmap.costs[:] = 0
 

@@ -25,10 +25,17 @@ from vinenav.navigation.errors import PlannerErrorCode, PlanningError, SmootherE
 
 
 class _Planner(NavLeaf):
-    """Shared by the two planner actions: planner id, start, goals to the global frame."""
+    """Shared by the two planner actions: planner id, start, goals to the global frame.
+
+    RUNNING while the global costmap is not current (after a whole clearing, until its
+    next update): planner_server's ``waitForCostmap`` ("Don't compute a plan until
+    costmap is valid (after clear costmap)").
+    """
 
     def plan(self, goals: list[PoseStamped]) -> Status:
         core = self.core
+        if not core.global_costmap.is_current(core.clock.now_s):
+            return Status.RUNNING
         planner_id = self.get_input("planner_id") or core.config.planner.planner_id
         if planner_id != core.config.planner.planner_id:
             return self.fail(PlannerErrorCode.INVALID_PLANNER, f"no planner {planner_id!r}")

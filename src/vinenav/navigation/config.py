@@ -68,7 +68,8 @@ class ObstacleLayerConfig(ConfigModel):
         ge=0.0,
         le=60.0,
         description="s, the costmap is not current when its last scan is older than this "
-        "and the controller then waits, the robot stopped (Nav2 observation source "
+        "(or after a whole clearing, until its next update) and the controller (local) "
+        "or the planner (global) then waits, the robot stopped (Nav2 observation source "
         "expected_update_rate, costmap isCurrent); 0 = any time between scans (Nav2)",
     )
 
